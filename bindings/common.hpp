@@ -1,0 +1,37 @@
+// Shared helpers of the binding files: argument conversion and validation.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <string>
+
+namespace planview::bindings {
+
+namespace py = pybind11;
+
+void bind_geometry(py::module_& m);
+void bind_raster(py::module_& m);
+
+/// `obj` as a C-contiguous float64 array, or TypeError naming `name` when it is not numeric.
+inline py::array_t<double, py::array::c_style> as_float64(const py::handle& obj, const char* name) {
+  py::array arr = py::array::ensure(obj);
+  if (!arr) {
+    PyErr_Clear();
+    throw py::type_error(std::string(name) + ": expected a numeric array");
+  }
+  const char kind = arr.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw py::type_error(std::string(name) + ": expected a float or integer array, got dtype " +
+                         std::string(py::str(arr.dtype())));
+  return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(arr);
+}
+
+/// Raises ValueError naming `name` unless every element of a float64 array is finite.
+inline void require_finite(const py::array_t<double, py::array::c_style>& arr, const char* name) {
+  const double* p = arr.data();
+  for (py::ssize_t i = 0; i < arr.size(); ++i)
+    if (!std::isfinite(p[i])) throw py::value_error(std::string(name) + ": contains NaN or infinity");
+}
+
+}  // namespace planview::bindings

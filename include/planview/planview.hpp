@@ -1,0 +1,10 @@
+// planview: the whole header-only library.
+#pragma once
+
+#include "planview/angles.hpp"
+#include "planview/box.hpp"
+#include "planview/camera.hpp"
+#include "planview/grid.hpp"
+#include "planview/raster/box_spans.hpp"
+#include "planview/raster/render.hpp"
+#include "planview/version.hpp"

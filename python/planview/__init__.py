@@ -1,0 +1,44 @@
+"""planview: Monocular Plan Views.
+
+Turns monocular 3D object estimates into an overhead image with one channel per
+object class, as in "Monocular Plan View Networks for Autonomous Driving"
+(Wang, Devin, Cai, Kraehenbuehl, Darrell). The geometry and the rasterizer are
+header-only C++ (include/planview/); this package binds them.
+"""
+
+from ._core import (
+    Camera,
+    PlanGrid,
+    __version__,
+    angle_difference,
+    box_contains,
+    box_corners,
+    boxes_from_detections,
+    compose_yaw,
+    local_yaw,
+    max_pixels_per_channel,
+    render,
+    wrap_angle,
+    yaw_from_kitti,
+    yaw_to_kitti,
+)
+from ._paths import cmake_dir, include_dir
+
+__all__ = [
+    "Camera",
+    "PlanGrid",
+    "__version__",
+    "angle_difference",
+    "box_contains",
+    "box_corners",
+    "boxes_from_detections",
+    "cmake_dir",
+    "compose_yaw",
+    "include_dir",
+    "local_yaw",
+    "max_pixels_per_channel",
+    "render",
+    "wrap_angle",
+    "yaw_from_kitti",
+    "yaw_to_kitti",
+]
