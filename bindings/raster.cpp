@@ -1,10 +1,12 @@
-// Bindings of raster/: pv.render.
+// Bindings of raster/: pv.render, pv.render_batch and the SIMD backend switch.
 #include <cstdint>
-#include <cstring>
+#include <string>
 #include <vector>
 
 #include "common.hpp"
 #include "planview/grid.hpp"
+#include "planview/raster/batch.hpp"
+#include "planview/raster/dispatch.hpp"
 #include "planview/raster/render.hpp"
 
 namespace planview::bindings {
@@ -12,6 +14,7 @@ namespace planview::bindings {
 namespace {
 
 using GridD = PlanGrid<double>;
+using ArrayD = py::array_t<double, py::array::c_style>;
 
 enum class OutType { u8, boolean, f32, f64 };
 
@@ -35,53 +38,46 @@ py::dtype dtype_of(OutType t) {
   }
 }
 
-/// Boxes and class ids, converted and checked for shape and dtype (values are
-/// checked by check_render_args, in C++, before anything is written).
-struct BoxInput {
-  py::array_t<double, py::array::c_style> boxes;
-  std::vector<std::int32_t> classes;
-  std::size_t n = 0;
-};
+/// An (N, 5) float64 box array; an empty sequence counts as zero boxes.
+ArrayD convert_boxes(const py::handle& boxes) {
+  ArrayD arr = as_float64(boxes, "boxes");
+  if (arr.ndim() == 1 && arr.size() == 0) return ArrayD(std::vector<py::ssize_t>{0, 5});
+  if (arr.ndim() != 2 || arr.shape(1) != 5)
+    throw py::value_error("boxes: expected shape (N, 5) of (x, y, yaw, length, width)");
+  return arr;
+}
 
-BoxInput convert_boxes(const py::handle& boxes, const py::handle& classes, int num_classes) {
-  BoxInput in;
-  in.boxes = as_float64(boxes, "boxes");
-  if (in.boxes.ndim() == 1 && in.boxes.size() == 0)
-    in.boxes = py::array_t<double, py::array::c_style>(std::vector<py::ssize_t>{0, 5});
-  if (in.boxes.ndim() != 2 || in.boxes.shape(1) != 5)
-    throw py::value_error("boxes: expected shape (N, 5) of (x, y, yaw, length, width), got ndim " +
-                          std::to_string(in.boxes.ndim()));
-  in.n = static_cast<std::size_t>(in.boxes.shape(0));
-
-  py::array cls = py::array::ensure(classes);
-  if (!cls) {
+/// A 1-D integer array of n entries, C-contiguous int32 or int64 (other integer
+/// types are converted; int32 and int64 cross without a copy). Values are checked
+/// in C++ before anything is written.
+py::array convert_ids(const py::handle& obj, std::size_t n, const char* name) {
+  py::array arr = py::array::ensure(obj);
+  if (!arr) {
     PyErr_Clear();
-    throw py::type_error("classes: expected an integer array");
+    throw py::type_error(std::string(name) + ": expected an integer array");
   }
-  const char kind = cls.dtype().kind();
-  if (kind != 'i' && kind != 'u') {
-    if (!(cls.size() == 0 && kind == 'f'))  // an empty list arrives as float64
-      throw py::type_error("classes: expected integer class ids, got dtype " + std::string(py::str(cls.dtype())));
-  }
-  if (cls.ndim() > 1 || static_cast<std::size_t>(cls.size()) != in.n)
-    throw py::value_error("classes: expected shape (" + std::to_string(in.n) + ",), one id per box");
-  auto ids = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(cls);
-  if (kind == 'u' && cls.dtype().itemsize() == 8) {
-    // uint64 ids above int64's range wrap when cast; compare as unsigned.
-    auto u = py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(cls);
+  const char kind = arr.dtype().kind();
+  const bool empty_list = arr.size() == 0 && kind == 'f';  // [] arrives as float64
+  if (kind != 'i' && kind != 'u' && !empty_list)
+    throw py::type_error(std::string(name) + ": expected integers, got dtype " + std::string(py::str(arr.dtype())));
+  if (arr.ndim() > 1 || static_cast<std::size_t>(arr.size()) != n)
+    throw py::value_error(std::string(name) + ": expected shape (" + std::to_string(n) + ",), one per box");
+  if (kind == 'u' && arr.dtype().itemsize() == 8) {
+    // uint64 above int64's range would wrap; reject it here.
+    auto u = py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(arr);
     for (py::ssize_t i = 0; i < u.size(); ++i)
-      if (u.data()[i] >= static_cast<std::uint64_t>(num_classes))
-        throw py::value_error("classes: id at " + std::to_string(i) + " is outside [0, num_classes)");
+      if (u.data()[i] > static_cast<std::uint64_t>(INT64_MAX))
+        throw py::value_error(std::string(name) + ": value at " + std::to_string(i) + " is out of range");
   }
-  in.classes.resize(in.n);
-  for (std::size_t i = 0; i < in.n; ++i) {
-    const std::int64_t c = ids.data()[i];
-    if (c < 0 || c >= num_classes)
-      throw py::value_error("classes: id " + std::to_string(c) + " at " + std::to_string(i) +
-                            " is outside [0, num_classes=" + std::to_string(num_classes) + ")");
-    in.classes[i] = static_cast<std::int32_t>(c);
-  }
-  return in;
+  if (kind == 'i' && arr.dtype().itemsize() == 4)
+    return py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(arr);
+  return py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(arr);
+}
+
+std::string shape_text(const std::vector<py::ssize_t>& shape) {
+  std::string s = "(";
+  for (std::size_t i = 0; i < shape.size(); ++i) s += std::to_string(shape[i]) + (i + 1 < shape.size() ? ", " : "");
+  return s + ")";
 }
 
 /// The output array: the caller's `out` after checks, or a new one.
@@ -97,56 +93,136 @@ py::array prepare_out(const py::object& out, const py::object& dtype, const std:
   type = out_type_of(arr.dtype(), "out");
   if (!dtype.is_none() && out_type_of(py::dtype::from_args(dtype), "dtype") != type)
     throw py::type_error("out: dtype " + std::string(py::str(arr.dtype())) + " differs from the dtype argument");
-  std::string want = "(";
-  for (std::size_t i = 0; i < shape.size(); ++i) want += std::to_string(shape[i]) + (i + 1 < shape.size() ? ", " : ")");
   bool same = static_cast<std::size_t>(arr.ndim()) == shape.size();
   for (std::size_t i = 0; same && i < shape.size(); ++i) same = arr.shape(i) == shape[i];
-  if (!same) throw py::value_error("out: expected shape " + want);
+  if (!same) throw py::value_error("out: expected shape " + shape_text(shape));
   if (!(arr.flags() & py::array::c_style)) throw py::value_error("out: must be C-contiguous");
   if (!arr.writeable()) throw py::value_error("out: is read-only");
   return arr;
 }
 
-template <typename Out>
-void render_typed(const BoxInput& in, const GridD& grid, int num_classes, void* out) {
-  render_boxes(in.boxes.data(), in.classes.data(), in.n, grid, num_classes, static_cast<Out*>(out));
+/// Calls f with typed pointers: Out* for the output, Class* for the ids.
+template <typename F>
+void with_types(OutType type, const py::array& ids, void* out, F&& f) {
+  auto with_out = [&](auto* ids_ptr) {
+    switch (type) {
+      case OutType::u8: return f(ids_ptr, static_cast<std::uint8_t*>(out));
+      case OutType::boolean: return f(ids_ptr, static_cast<bool*>(out));
+      case OutType::f32: return f(ids_ptr, static_cast<float*>(out));
+      case OutType::f64: return f(ids_ptr, static_cast<double*>(out));
+    }
+  };
+  if (ids.dtype().itemsize() == 4)
+    with_out(static_cast<const std::int32_t*>(ids.data()));
+  else
+    with_out(static_cast<const std::int64_t*>(ids.data()));
+}
+
+int checked_num_classes(std::int64_t num_classes) {
+  if (num_classes < 1) throw py::value_error("num_classes: must be >= 1");
+  if (num_classes > (1 << 20)) throw py::value_error("num_classes: more than 2^20 channels");
+  return static_cast<int>(num_classes);
+}
+
+/// Refuses outputs too large to allocate before numpy tries.
+void check_output_size(std::int64_t frames, int num_classes, const GridD& grid, OutType type) {
+  const std::int64_t elem = type == OutType::f64 ? 8 : type == OutType::f32 ? 4 : 1;
+  const std::int64_t limit = std::int64_t(1) << 46;  // 64 TiB: far above any machine
+  if (grid.num_pixels() > limit / elem / num_classes / frames)
+    throw py::value_error("grid: the output would need more than 2^46 bytes");
 }
 
 }  // namespace
 
 void bind_raster(py::module_& m) {
+  // PLANVIEW_ISA may only lower the backend; a typo should not pass unnoticed.
+  if (const char* env = std::getenv("PLANVIEW_ISA")) {
+    const SimdBackend wanted = parse_simd_backend(env);  // ValueError for an unknown name
+    if (int(wanted) > int(best_simd_backend()))
+      throw py::import_error(std::string("PLANVIEW_ISA=") + env + " is not supported on this CPU (best: " +
+                             simd_backend_name(best_simd_backend()) + ")");
+  }
   m.def(
       "render",
-      [](py::object boxes, py::object classes, const GridD& grid, int num_classes, py::object dtype,
+      [](py::object boxes, py::object classes, const GridD& grid, std::int64_t num_classes_, py::object dtype,
          py::object out) {
-        if (num_classes < 1) throw py::value_error("num_classes: must be >= 1");
-        BoxInput in = convert_boxes(boxes, classes, num_classes);
+        const int num_classes = checked_num_classes(num_classes_);
+        ArrayD b = convert_boxes(boxes);
+        const std::size_t n = static_cast<std::size_t>(b.shape(0));
+        py::array ids = convert_ids(classes, n, "classes");
         OutType type;
+        if (out.is_none()) check_output_size(1, num_classes, grid, dtype.is_none() ? OutType::u8 : out_type_of(py::dtype::from_args(dtype), "dtype"));
         py::array result = prepare_out(out, dtype, {num_classes, grid.height, grid.width}, type);
         void* data = result.mutable_data();
-        {
-          // render_boxes checks the values (NaN, sizes) before it writes anything.
+        with_types(type, ids, data, [&](auto* cls, auto* dst) {
+          // render_boxes checks the values (NaN, sizes, ids) before it writes anything.
           py::gil_scoped_release release;
-          switch (type) {
-            case OutType::u8: render_typed<std::uint8_t>(in, grid, num_classes, data); break;
-            case OutType::boolean: render_typed<bool>(in, grid, num_classes, data); break;
-            case OutType::f32: render_typed<float>(in, grid, num_classes, data); break;
-            case OutType::f64: render_typed<double>(in, grid, num_classes, data); break;
-          }
-        }
+          render_boxes(b.data(), cls, n, grid, num_classes, dst);
+        });
         return result;
       },
       py::arg("boxes"), py::arg("classes"), py::arg("grid"), py::arg("num_classes"), py::arg("dtype") = py::none(),
       py::arg("out") = py::none(),
       "Render plan-view boxes into a (num_classes, H, W) array, one binary channel per class.\n\n"
       "boxes: (N, 5) of (x, y, yaw, length, width) in metres and radians, finite, length and width > 0.\n"
-      "classes: (N,) integer class ids in [0, num_classes).\n"
+      "classes: (N,) integer class ids in [0, num_classes) (int32 and int64 cross without a copy).\n"
       "grid: a PlanGrid. dtype: uint8 (default), bool, float32 or float64.\n"
       "out: optional C-contiguous writable array of shape (num_classes, H, W) and a supported dtype to\n"
       "render into (a torch tensor's .numpy() view works: zero copy); it is returned.\n\n"
-      "A pixel is 1 when its centre lies inside a box of that class (edges: top-left rule). The GIL is\n"
-      "released while rendering. Bad input raises ValueError or TypeError naming the argument before\n"
-      "anything is written.");
+      "A pixel is 1 when its centre lies inside a box of that class (edges: top-left rule); boxes of a\n"
+      "class are OR-ed. The GIL is released while rendering. Bad input raises ValueError or TypeError\n"
+      "naming the argument before anything is written.");
+
+  m.def(
+      "render_batch",
+      [](py::object boxes, py::object classes, py::object frame_index, std::int64_t batch_size, const GridD& grid,
+         std::int64_t num_classes_, py::object dtype, py::object out, int threads) {
+        const int num_classes = checked_num_classes(num_classes_);
+        if (batch_size < 1) throw py::value_error("batch_size: must be >= 1");
+        if (threads < 0) throw py::value_error("threads: must be >= 0 (0 means all cores)");
+        ArrayD b = convert_boxes(boxes);
+        const std::size_t n = static_cast<std::size_t>(b.shape(0));
+        py::array ids = convert_ids(classes, n, "classes");
+        auto frames = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(
+            convert_ids(frame_index, n, "frame_index"));
+        OutType type;
+        if (out.is_none()) check_output_size(batch_size, num_classes, grid, dtype.is_none() ? OutType::u8 : out_type_of(py::dtype::from_args(dtype), "dtype"));
+        py::array result = prepare_out(out, dtype, {batch_size, num_classes, grid.height, grid.width}, type);
+        void* data = result.mutable_data();
+        with_types(type, ids, data, [&](auto* cls, auto* dst) {
+          py::gil_scoped_release release;
+          render_batch(b.data(), cls, frames.data(), n, batch_size, grid, num_classes, dst, threads);
+        });
+        return result;
+      },
+      py::arg("boxes"), py::arg("classes"), py::arg("frame_index"), py::arg("batch_size"), py::arg("grid"),
+      py::arg("num_classes"), py::arg("dtype") = py::none(), py::arg("out") = py::none(), py::arg("threads") = 0,
+      "Render a batch of frames into a (batch_size, num_classes, H, W) array.\n\n"
+      "boxes (N, 5) and classes (N,) as in render; frame_index (N,) integers in [0, batch_size) say which\n"
+      "frame each box belongs to. Frame f equals render() of the boxes with frame_index == f.\n"
+      "threads: worker threads (0 = all cores), started per call with the GIL released. dtype and out\n"
+      "as in render; bad input raises ValueError or TypeError naming the argument before any write.");
+
+  m.def(
+      "simd_backend", [] { return std::string(simd_backend_name(simd_backend())); },
+      "The SIMD kernel in use: 'scalar', 'sse2', 'avx2' or 'avx512'. The best this CPU supports unless\n"
+      "PLANVIEW_ISA (read at import) or set_simd_backend chose a lower one. All give identical images.");
+  m.def(
+      "simd_backends",
+      [] {
+        py::list names;
+        for (SimdBackend b : supported_simd_backends()) names.append(simd_backend_name(b));
+        return names;
+      },
+      "The SIMD kernels this CPU supports, lowest first.");
+  m.def(
+      "set_simd_backend",
+      [](const std::string& name) {
+        return std::string(simd_backend_name(set_simd_backend(parse_simd_backend(name))));
+      },
+      py::arg("name"),
+      "Use the named SIMD kernel from now on (all threads) and return the previous one's name; for tests\n"
+      "and benchmarks. Raises ValueError for an unknown or unsupported name.");
 }
 
 }  // namespace planview::bindings

@@ -18,10 +18,22 @@
 #include <cstdint>
 
 #include "planview/box.hpp"
+#include "planview/detail/config.hpp"
+#include "planview/detail/sincos.hpp"
 #include "planview/grid.hpp"
+
+PLANVIEW_FP_EXACT_BEGIN
 
 namespace planview {
 namespace detail {
+
+/// ceil(x) for 0 <= x < 2^62 (or -0) without a libm call, exactly as std::ceil:
+/// baseline x86-64 has no rounding instruction, and this runs once per row.
+template <typename T>
+PLANVIEW_ALWAYS_INLINE std::int64_t ceil_nonnegative(T x) {
+  const std::int64_t t = static_cast<std::int64_t>(x);  // truncation == floor for x >= 0
+  return t + (T(t) < x ? 1 : 0);
+}
 
 /// Per-box setup for the span stage: rows [row_begin, row_end) and, for each of the
 /// two slabs, the left and right column limits left[k] + slope[k] * r, right[k] + slope[k] * r.
@@ -48,8 +60,8 @@ struct BoxSpans {
     lo = lo < columns ? lo : columns;
     hi = hi < columns ? hi : columns;
     hi = hi > T(0) ? hi : T(0);
-    begin = static_cast<std::int64_t>(std::ceil(lo));
-    end = static_cast<std::int64_t>(std::ceil(hi));
+    begin = ceil_nonnegative(lo);
+    end = ceil_nonnegative(hi);
   }
 };
 
@@ -58,38 +70,57 @@ struct BoxSpans {
 template <typename T>
 constexpr T parallel_threshold = T(1e-20);
 
-/// Sets up the span stage for box (x, y, yaw, length, width) on grid. A box wholly
-/// outside the grid costs O(1) and comes back empty; one parallel to the rows costs
-/// O(its rows) more to apply the row rule exactly.
+/// What the setup needs of a grid, computed once per render call.
 template <typename T>
-BoxSpans<T> setup_box_spans(const Box<T>& box, const PlanGrid<T>& grid) {
+struct GridSetup {
+  T x0, x1, y0, y1;
+  T sx, sy;          // pixel size
+  T inv_sy;          // 1 / sy
+  T col0_x, row0_y;  // plan X of column 0's centres, plan Y of row 0's
+  T rows, columns;   // H and W as T
+  std::int64_t height;
+
+  explicit GridSetup(const PlanGrid<T>& g)
+      : x0(g.x0), x1(g.x1), y0(g.y0), y1(g.y1), sx(g.pixel_width()), sy(g.pixel_height()), inv_sy(T(1) / sy),
+        col0_x(g.x0 + T(0.5) * sx), row0_y(g.y1 - T(0.5) * sy), rows(T(g.height)), columns(T(g.width)),
+        height(g.height) {}
+};
+
+/// Sets up the span stage for box (x, y, yaw, length, width) on a grid. A box wholly
+/// outside the grid costs O(1) and comes back empty; one parallel to the rows costs
+/// O(its rows) more to apply the row rule exactly. Never inlined, so that every
+/// kernel calls the same compiled code (and the same sin and cos).
+template <typename T>
+PLANVIEW_NOINLINE BoxSpans<T> setup_box_spans(const Box<T>& box, const GridSetup<T>& g) {
   BoxSpans<T> s;
-  s.columns = T(grid.width);
-  const T sx = grid.pixel_width(), sy = grid.pixel_height();
-  const T cs = std::cos(box.yaw), sn = std::sin(box.yaw);
+  s.columns = g.columns;
+  T sn, cs;
+  fast_sincos(box.yaw, sn, cs);
   const T hw = box.width / T(2), hl = box.length / T(2);
 
   // Conservative row range from the box's extent in Y (one spare row each side).
   const T extent_y = std::abs(sn) * hw + std::abs(cs) * hl;
   const T extent_x = std::abs(cs) * hw + std::abs(sn) * hl;
-  if (!(box.x + extent_x >= grid.x0 && box.x - extent_x <= grid.x1 && box.y + extent_y >= grid.y0 &&
-        box.y - extent_y <= grid.y1))
+  if (!(box.x + extent_x >= g.x0 && box.x - extent_x <= g.x1 && box.y + extent_y >= g.y0 &&
+        box.y - extent_y <= g.y1))
     return s;  // wholly outside (or NaN): empty
-  const T row_top = (grid.y1 - (box.y + extent_y)) / sy - T(0.5);
-  const T row_bottom = (grid.y1 - (box.y - extent_y)) / sy - T(0.5);
-  const T rows = T(grid.height);
-  std::int64_t r0 = static_cast<std::int64_t>(std::ceil(std::max(row_top, T(0)))) - 1;
-  std::int64_t r1 = static_cast<std::int64_t>(std::floor(std::min(row_bottom, rows))) + 2;
-  s.row_begin = std::max<std::int64_t>(r0, 0);
-  s.row_end = std::min<std::int64_t>(r1, grid.height);
+  const T row_top = (g.y1 - (box.y + extent_y)) * g.inv_sy - T(0.5);
+  const T row_bottom = (g.y1 - (box.y - extent_y)) * g.inv_sy - T(0.5);
+  // Clamped to [0, H] first, so the conversions cannot overflow.
+  const T top = row_top > T(0) ? (row_top < g.rows ? row_top : g.rows) : T(0);
+  const T bottom = row_bottom > T(0) ? (row_bottom < g.rows ? row_bottom : g.rows) : T(0);
+  const std::int64_t r0 = ceil_nonnegative(top) - 1;
+  const std::int64_t r1 = static_cast<std::int64_t>(bottom) + 2;  // floor + 2
+  s.row_begin = r0 > 0 ? r0 : 0;
+  s.row_end = r1 < g.height ? r1 : g.height;
 
   // Slab k: value A c + B r + C at pixel centre (r, c), bounded by +-half.
   const T ux[2] = {cs, -sn}, uy[2] = {sn, cs}, half[2] = {hw, hl};
-  const T cx0 = grid.x0 + T(0.5) * sx - box.x;  // plan X of column 0's centre, box-relative
-  const T cy0 = grid.y1 - T(0.5) * sy - box.y;  // plan Y of row 0's centre, box-relative
+  const T cx0 = g.col0_x - box.x;  // box-relative plan X of column 0's centres
+  const T cy0 = g.row0_y - box.y;  // box-relative plan Y of row 0's centres
   for (int k = 0; k < 2; ++k) {
-    const T a = ux[k] * sx;
-    const T b = -uy[k] * sy;
+    const T a = ux[k] * g.sx;
+    const T b = -uy[k] * g.sy;
     const T c = ux[k] * cx0 + uy[k] * cy0;
     if (std::abs(a) <= std::abs(b) * parallel_threshold<T>) {
       // Parallel to the rows: the slab bounds rows; top (smaller r) edge inclusive.
@@ -107,15 +138,24 @@ BoxSpans<T> setup_box_spans(const Box<T>& box, const PlanGrid<T>& grid) {
       s.row_end = re;
       continue;
     }
-    const T slope = -b / a;
-    const T lim_neg = (-half[k] - c) / a;  // where the slab value is -half
-    const T lim_pos = (half[k] - c) / a;   // where it is +half
-    s.slope[k] = slope;
+    // One division per slab; the limits are where the slab value is -half and +half.
+    const T inv_a = T(1) / a;
+    const T lim_neg = (-half[k] - c) * inv_a;
+    const T lim_pos = (half[k] - c) * inv_a;
+    s.slope[k] = -b * inv_a;
     s.left[k] = a > T(0) ? lim_neg : lim_pos;
     s.right[k] = a > T(0) ? lim_pos : lim_neg;
   }
   return s;
 }
 
+/// setup_box_spans for a single box and grid (computes the grid constants).
+template <typename T>
+BoxSpans<T> setup_box_spans(const Box<T>& box, const PlanGrid<T>& grid) {
+  return setup_box_spans(box, GridSetup<T>(grid));
+}
+
 }  // namespace detail
 }  // namespace planview
+
+PLANVIEW_FP_EXACT_END

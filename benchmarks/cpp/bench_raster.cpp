@@ -1,0 +1,88 @@
+// Microbenchmarks of the rasterizer, per scene, kernel and backend:
+//   ./bench_raster --benchmark_filter=paper
+// Reports boxes/s (items) and output bytes/s.
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "planview/planview.hpp"
+#include "scenes.hpp"
+
+namespace {
+
+using planview::SimdBackend;
+using planview::bench::Scene;
+
+template <typename Out>
+void bm_render(benchmark::State& state, Scene (*make)(std::uint64_t), SimdBackend backend) {
+  const Scene s = make(1);
+  std::vector<Out> out(static_cast<std::size_t>(s.grid.num_pixels() * s.num_classes));
+  for (auto _ : state) {
+    planview::render_boxes(backend, s.boxes.data(), s.classes.data(), s.size(), s.grid, s.num_classes, out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(s.size()));
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
+}
+
+template <typename Out>
+void bm_memset(benchmark::State& state, Scene (*make)(std::uint64_t)) {
+  const Scene s = make(1);
+  std::vector<Out> out(static_cast<std::size_t>(s.grid.num_pixels() * s.num_classes));
+  for (auto _ : state) {
+    std::memset(static_cast<void*>(out.data()), 0, out.size() * sizeof(Out));
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
+}
+
+// Stage 1 alone: the per-box setup (sin, cos, slabs, row range).
+void bm_setup(benchmark::State& state) {
+  const Scene s = planview::bench::paper_scene(1);
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const double* b = s.boxes.data() + 5 * i;
+      auto spans = planview::detail::setup_box_spans(planview::Box<double>{b[0], b[1], b[2], b[3], b[4]}, s.grid);
+      benchmark::DoNotOptimize(spans);
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(s.size()));
+}
+
+void register_all() {
+  struct Named {
+    const char* name;
+    Scene (*make)(std::uint64_t);
+  } scenes[] = {{"paper", planview::bench::paper_scene},
+                {"dense", planview::bench::dense_scene},
+                {"large", planview::bench::large_scene}};
+  for (const Named& sc : scenes) {
+    benchmark::RegisterBenchmark((std::string(sc.name) + "/memset_u8").c_str(), bm_memset<std::uint8_t>, sc.make);
+    for (SimdBackend b : planview::supported_simd_backends()) {
+      const std::string tag = std::string(sc.name) + "/" + planview::simd_backend_name(b);
+      benchmark::RegisterBenchmark((tag + "/u8").c_str(), bm_render<std::uint8_t>, sc.make, b);
+    }
+    if (sc.make == planview::bench::paper_scene) {
+      benchmark::RegisterBenchmark("paper/memset_f32", bm_memset<float>, sc.make);
+      for (SimdBackend b : planview::supported_simd_backends())
+        benchmark::RegisterBenchmark((std::string("paper/") + planview::simd_backend_name(b) + "/f32").c_str(),
+                                     bm_render<float>, sc.make, b);
+    }
+  }
+  benchmark::RegisterBenchmark("paper/setup_only", bm_setup);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  register_all();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

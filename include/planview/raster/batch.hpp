@@ -1,0 +1,84 @@
+// Batch rendering: many frames into one B x C x H x W buffer, on several threads.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+#include "planview/raster/render.hpp"
+
+namespace planview {
+
+/// Throws std::invalid_argument unless batch_size >= 1, every frame_index[i] lies in
+/// [0, batch_size), and check_render_args holds for the boxes and classes.
+template <typename T, typename Class, typename Index>
+void check_render_batch_args(const T* boxes_n5, const Class* classes, const Index* frame_index, std::size_t n,
+                             std::int64_t batch_size, const PlanGrid<T>& grid, int num_classes) {
+  static_assert(std::is_integral<Index>::value, "frame indices must be integers");
+  check_render_args(boxes_n5, classes, n, grid, num_classes);
+  if (batch_size < 1) throw std::invalid_argument("batch_size: must be >= 1");
+  if (batch_size > max_pixels_per_channel) throw std::invalid_argument("batch_size: too large");
+  if (n > 0 && frame_index == nullptr) throw std::invalid_argument("frame_index: null pointer with n > 0");
+  for (std::size_t i = 0; i < n; ++i)
+    if (frame_index[i] < 0 || static_cast<std::int64_t>(frame_index[i]) >= batch_size)
+      throw std::invalid_argument("frame_index: " + std::to_string(frame_index[i]) + " at " + std::to_string(i) +
+                                  " is outside [0, batch_size)");
+}
+
+/// The number of threads `threads` asks for: itself when > 0, else all hardware threads.
+inline int resolve_threads(int threads) {
+  if (threads > 0) return threads;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw > 0 ? int(hw) : 1;
+}
+
+/// Renders batch_size frames into out (B x C x H x W, row-major): box i goes into
+/// frame frame_index[i]. Each frame equals render_boxes of its own boxes (same
+/// order). Frames are spread over `threads` threads (0: all hardware threads),
+/// each frame zeroed and drawn by one thread while it is in cache. Threads are
+/// started per call and joined before return, so the library keeps no thread
+/// pool (fork-safe). Preconditions: check_render_batch_args, checked first; on
+/// std::invalid_argument nothing has been written. One O(n + B) index allocation
+/// per call, none per box.
+template <typename T, typename Class, typename Index, typename Out>
+void render_batch(const T* boxes_n5, const Class* classes, const Index* frame_index, std::size_t n,
+                  std::int64_t batch_size, const PlanGrid<T>& grid, int num_classes, Out* out, int threads = 0) {
+  check_render_batch_args(boxes_n5, classes, frame_index, n, batch_size, grid, num_classes);
+  // Counting sort of the boxes by frame, stable so each frame keeps the input order.
+  std::vector<std::size_t> start(static_cast<std::size_t>(batch_size) + 1, 0), order(n);
+  for (std::size_t i = 0; i < n; ++i) ++start[static_cast<std::size_t>(frame_index[i]) + 1];
+  for (std::int64_t f = 0; f < batch_size; ++f) start[f + 1] += start[f];
+  {
+    std::vector<std::size_t> next(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[next[static_cast<std::size_t>(frame_index[i])]++] = i;
+  }
+  const SimdBackend backend = simd_backend();
+  const std::int64_t frame_elems = grid.num_pixels() * num_classes;
+  std::atomic<std::int64_t> next_frame{0};
+  auto worker = [&] {
+    for (std::int64_t f; (f = next_frame.fetch_add(1, std::memory_order_relaxed)) < batch_size;)
+      detail::render_frame(backend, boxes_n5, classes, order.data() + start[f], start[f + 1] - start[f], grid,
+                           num_classes, out + f * frame_elems);
+  };
+  const int count = static_cast<int>(std::min<std::int64_t>(resolve_threads(threads), batch_size));
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(count > 0 ? count - 1 : 0));
+  for (int t = 1; t < count; ++t) {
+    try {
+      pool.emplace_back(worker);
+    } catch (const std::system_error&) {
+      break;  // no more threads to be had: the ones started (and this one) do the rest
+    }
+  }
+  worker();
+  for (std::thread& t : pool) t.join();
+}
+
+}  // namespace planview

@@ -1,0 +1,129 @@
+// Run-time choice of the SIMD kernel, in the simdjson style: the best kernel the
+// CPU supports, chosen once by CPUID; the environment variable PLANVIEW_ISA
+// (scalar, sse2, avx2, avx512) forces a lower one; set_simd_backend overrides it
+// for tests and benchmarks. The scalar kernel is always present. A build that
+// defines __AVX2__ (or __AVX512F__) compiles those kernels in statically and
+// takes them without CPUID.
+#pragma once
+
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "planview/detail/config.hpp"
+#include "planview/raster/kernels/scalar.hpp"
+#include "planview/raster/kernels/x86.hpp"
+
+namespace planview {
+
+/// The rasterizer's kernels, lowest first.
+enum class SimdBackend : int { scalar = 0, sse2 = 1, avx2 = 2, avx512 = 3 };
+
+/// The backend's name: "scalar", "sse2", "avx2" or "avx512".
+inline const char* simd_backend_name(SimdBackend b) {
+  switch (b) {
+    case SimdBackend::sse2: return "sse2";
+    case SimdBackend::avx2: return "avx2";
+    case SimdBackend::avx512: return "avx512";
+    default: return "scalar";
+  }
+}
+
+/// The backend called name; throws std::invalid_argument for an unknown name.
+inline SimdBackend parse_simd_backend(const std::string& name) {
+  for (SimdBackend b : {SimdBackend::scalar, SimdBackend::sse2, SimdBackend::avx2, SimdBackend::avx512})
+    if (name == simd_backend_name(b)) return b;
+  throw std::invalid_argument("backend: unknown SIMD backend '" + name + "' (scalar, sse2, avx2, avx512)");
+}
+
+/// The best backend this CPU (and this build) supports.
+inline SimdBackend best_simd_backend() {
+#if PLANVIEW_X86_SIMD
+#if defined(__AVX512F__)
+  return SimdBackend::avx512;
+#else
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f")) return SimdBackend::avx512;
+#if defined(__AVX2__)
+  return SimdBackend::avx2;
+#else
+  if (__builtin_cpu_supports("avx2")) return SimdBackend::avx2;
+  return SimdBackend::sse2;  // part of x86-64
+#endif
+#endif
+#else
+  return SimdBackend::scalar;
+#endif
+}
+
+/// Every backend usable here, lowest first.
+inline std::vector<SimdBackend> supported_simd_backends() {
+  std::vector<SimdBackend> all;
+  for (int b = 0; b <= int(best_simd_backend()); ++b) all.push_back(SimdBackend(b));
+  return all;
+}
+
+namespace detail {
+
+/// The chosen backend: the best one, lowered by PLANVIEW_ISA when that names a lower one
+/// (an unknown or higher name is ignored here; bindings may reject it).
+inline std::atomic<int>& simd_backend_state() {
+  static std::atomic<int> state{[] {
+    int best = int(best_simd_backend());
+    if (const char* env = std::getenv("PLANVIEW_ISA")) {
+      try {
+        const int wanted = int(parse_simd_backend(env));
+        if (wanted < best) best = wanted;
+      } catch (const std::invalid_argument&) {
+      }
+    }
+    return best;
+  }()};
+  return state;
+}
+
+}  // namespace detail
+
+/// The backend that render_boxes uses now.
+inline SimdBackend simd_backend() { return SimdBackend(detail::simd_backend_state().load(std::memory_order_relaxed)); }
+
+/// Selects the backend for later calls (all threads) and returns the previous one.
+/// Throws std::invalid_argument if this CPU or build does not support it.
+inline SimdBackend set_simd_backend(SimdBackend b) {
+  if (int(b) < 0 || int(b) > int(best_simd_backend()))
+    throw std::invalid_argument(std::string("backend: ") + simd_backend_name(b) + " is not supported on this CPU");
+  return SimdBackend(detail::simd_backend_state().exchange(int(b)));
+}
+
+namespace detail {
+
+/// A kernel: fills rows [row_begin, row_end) of one set-up box into an H x W
+/// channel (of width columns) with the block's value.
+template <typename T, typename Out>
+using FillBoxKernel = void (*)(const BoxSpans<T>& box, std::int64_t row_begin, std::int64_t row_end, Out* channel,
+                               std::int64_t width, const ConstantBlock<Out>& block);
+
+/// The chosen backend's kernel for double boxes.
+template <typename Out>
+FillBoxKernel<double, Out> fill_box_kernel(SimdBackend backend, const double*) {
+  switch (backend) {
+#if PLANVIEW_X86_SIMD
+    case SimdBackend::avx512: return &avx512::fill_box<Out>;
+    case SimdBackend::avx2: return &avx2::fill_box<Out>;
+    case SimdBackend::sse2: return &sse2::fill_box<Out>;
+#endif
+    default: return &scalar::fill_box<double, Out>;
+  }
+}
+
+/// Other scalar types have the scalar kernel only.
+template <typename Out, typename T>
+FillBoxKernel<T, Out> fill_box_kernel(SimdBackend, const T*) {
+  return &scalar::fill_box<T, Out>;
+}
+
+}  // namespace detail
+}  // namespace planview
