@@ -1,0 +1,290 @@
+"""planview's compiled core: geometry and the plan-view rasterizer (C++, header-only)."""
+
+# ruff: noqa: E501  (the docstrings are copied verbatim from bindings/*.cpp, line breaks included)
+
+# Type stubs for the pybind11 extension module planview._core (bindings/*.cpp).
+# Docstrings are copied from the bindings. The vectorized functions (wrap_angle,
+# compose_yaw, Camera.plan_position, ...) return a Python float when every
+# argument is a scalar (or a 0-d array) and a float64 ndarray otherwise; the
+# overloads below say so for scalars and for everything else.
+
+from typing import Any, ClassVar, Final, Literal, SupportsFloat, SupportsIndex, TypeVar, overload
+
+import numpy as np
+import numpy.typing as npt
+from typing_extensions import TypeAlias
+
+# A scalar argument of a vectorized function (converted to float64).
+_Scalar: TypeAlias = float | np.floating[Any] | np.integer[Any] | np.bool_
+# Anything numpy converts to a float64 array (scalars, sequences, arrays).
+_Array: TypeAlias = npt.ArrayLike
+# A float argument of a plain (non-vectorized) function or constructor.
+_Float: TypeAlias = SupportsFloat | SupportsIndex
+_F64Array: TypeAlias = npt.NDArray[np.float64]
+
+_OutT = TypeVar("_OutT", bound=np.generic)
+
+# The `dtype` values that render() accepts, by the element type they produce.
+_UInt8DType: TypeAlias = type[np.uint8] | np.dtype[np.uint8] | Literal["uint8", "u1", "B"]
+_BoolDType: TypeAlias = type[bool] | type[np.bool_] | np.dtype[np.bool_] | Literal["bool", "?", "b1"]
+_Float32DType: TypeAlias = type[np.float32] | np.dtype[np.float32] | Literal["float32", "f4", "f"]
+_Float64DType: TypeAlias = type[np.float64] | np.dtype[np.float64] | Literal["float64", "f8", "d"]
+
+class _pybind11_type(type):
+    """The metaclass of pybind11 classes (pybind11_builtins.pybind11_type at runtime)."""
+
+__version__: str
+max_pixels_per_channel: Final[int]
+"""Largest number of pixels in one channel (H * W), 2**31 - 1."""
+
+# --- angles.hpp ---------------------------------------------------------------
+
+@overload
+def wrap_angle(angle: _Scalar) -> float:
+    """Wrap angles (radians) to [0, 2*pi). Scalars or arrays; NaN stays NaN."""
+
+@overload
+def wrap_angle(angle: _Array) -> _F64Array: ...
+@overload
+def angle_difference(a: _Scalar, b: _Scalar) -> float:
+    """The shortest signed angle from b to a, in (-pi, pi]. Broadcasts."""
+
+@overload
+def angle_difference(a: _Array, b: _Array) -> _F64Array: ...
+@overload
+def compose_yaw(theta_l: _Scalar, x: _Scalar, f: _Scalar) -> float:
+    """The paper's global yaw wrap(theta_l - atan2(x, f)) from the local yaw theta_l of an object whose
+    2D box centre lies x pixels right of the principal point, focal length f > 0 (pixels). Broadcasts.
+    Raises ValueError if f <= 0."""
+
+@overload
+def compose_yaw(theta_l: _Array, x: _Array, f: _Array) -> _F64Array: ...
+@overload
+def local_yaw(theta: _Scalar, x: _Scalar, f: _Scalar) -> float:
+    """Inverse of compose_yaw: the local yaw wrap(theta + atan2(x, f)). Broadcasts. Raises ValueError if f <= 0."""
+
+@overload
+def local_yaw(theta: _Array, x: _Array, f: _Array) -> _F64Array: ...
+@overload
+def yaw_from_kitti(angle: _Scalar) -> float:
+    """Plan-view yaw (or local yaw) from a KITTI rotation_y (or alpha): wrap(-angle - pi/2), in [0, 2*pi)."""
+
+@overload
+def yaw_from_kitti(angle: _Array) -> _F64Array: ...
+@overload
+def yaw_to_kitti(yaw: _Scalar) -> float:
+    """KITTI rotation_y (or alpha) from a plan-view yaw (or local yaw), in [-pi, pi)."""
+
+@overload
+def yaw_to_kitti(yaw: _Array) -> _F64Array: ...
+
+# --- camera.hpp ---------------------------------------------------------------
+
+class Camera(metaclass=_pybind11_type):
+    """Pinhole intrinsics: focal length f > 0 and principal point (cx, cy), in pixels.
+    Camera frame as in KITTI: x right, y down, z forward."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+
+    def __init__(self, f: _Float, cx: _Float, cy: _Float) -> None:
+        """A camera with focal length f (> 0) and principal point (cx, cy). Raises ValueError for f <= 0."""
+
+    @staticmethod
+    def from_fov(width: _Float, hfov_deg: _Float, height: _Float | None = None) -> Camera:
+        """A camera for an image `width` pixels wide with horizontal field of view hfov_deg (degrees):
+        f = (width/2) / tan(hfov/2), cx = width/2, cy = height/2 (0 when height is None)."""
+
+    @property
+    def f(self) -> float:
+        """Focal length, pixels."""
+
+    @property
+    def cx(self) -> float:
+        """Principal point column, pixels."""
+
+    @property
+    def cy(self) -> float:
+        """Principal point row, pixels."""
+
+    @overload
+    def horizontal_offset(self, u: _Scalar) -> float:
+        """The horizontal offset x = u - cx of image columns u. Broadcasts."""
+
+    @overload
+    def horizontal_offset(self, u: _Array) -> _F64Array: ...
+    @overload
+    def plan_position(self, u: _Scalar, depth: _Scalar) -> tuple[float, float]:
+        """The paper's plan position (X, Y) = (depth (u - cx) / f, depth) of objects at image column u.
+        Broadcasts; returns a tuple (X, Y)."""
+
+    @overload
+    def plan_position(self, u: _Array, depth: _Array) -> tuple[_F64Array, _F64Array]: ...
+    @overload
+    def image_column(self, X: _Scalar, Y: _Scalar) -> float:
+        """Inverse of plan_position: the image column cx + f X / Y, Y > 0. Broadcasts."""
+
+    @overload
+    def image_column(self, X: _Array, Y: _Array) -> _F64Array: ...
+    def __eq__(self, other: object) -> bool: ...
+    def __repr__(self) -> str: ...
+    def __getstate__(self) -> tuple[float, float, float]: ...
+    def __setstate__(self, state: tuple[float, float, float], /) -> None: ...
+
+# --- box.hpp ------------------------------------------------------------------
+
+def boxes_from_detections(
+    camera: Camera, u: _Array, depth: _Array, local_yaw: _Array, length: _Array, width: _Array
+) -> _F64Array:
+    """The paper's plan-view boxes from monocular detections: 2D box centre column u (pixels), depth (m, > 0),
+    local yaw theta_l (radians), length and width (m, > 0), broadcast together and flattened.
+    Returns an (N, 5) float64 array of (x, y, yaw, length, width) with x, y = camera.plan_position(u, depth)
+    and yaw = compose_yaw(local_yaw, u - cx, f)."""
+
+def box_corners(boxes: _Array) -> _F64Array:
+    """Corners of boxes (..., 5) as (..., 4, 2): [x, y] + R(yaw) [+-width/2, +-length/2], counter-clockwise
+    seen from above: front-right, front-left, rear-left, rear-right."""
+
+def box_contains(boxes: _Array, points: _Array) -> npt.NDArray[np.bool_]:
+    """Closed containment test: an (N, M) bool array, True where point j of points (M, 2) lies inside or on box i."""
+
+# --- grid.hpp -----------------------------------------------------------------
+
+class PlanGrid(metaclass=_pybind11_type):
+    """A plan-view raster: size = (H, W) pixels over X in x_range = [x0, x1), Y in y_range = [y0, y1)
+    (metres). Row 0 is the far edge (Y = y1), column 0 the left edge (X = x0). The default is the
+    paper's 512 x 512 px over X in [-32, 32), Y in [0, 64): the ego at the bottom centre."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+
+    def __init__(
+        self,
+        size: tuple[SupportsIndex, SupportsIndex] = (512, 512),
+        x_range: tuple[_Float, _Float] = (-32.0, 32.0),
+        y_range: tuple[_Float, _Float] = (0.0, 64.0),
+    ) -> None:
+        """A grid of size (H, W) over x_range x y_range. Raises ValueError for sizes < 1, more than
+        max_pixels_per_channel pixels, or empty, inverted or non-finite ranges."""
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(H, W) in pixels."""
+
+    @property
+    def height(self) -> int:
+        """H, rows."""
+
+    @property
+    def width(self) -> int:
+        """W, columns."""
+
+    @property
+    def x_range(self) -> tuple[float, float]:
+        """(x0, x1), metres."""
+
+    @property
+    def y_range(self) -> tuple[float, float]:
+        """(y0, y1), metres."""
+
+    @property
+    def pixel_size(self) -> tuple[float, float]:
+        """(metres per row, metres per column)."""
+
+    def plan_to_pixel(self, xy: _Array) -> _F64Array:
+        """Plan points (..., 2) of (X, Y) to continuous pixel coordinates (..., 2) of (row, col); pixel centres
+        sit on integers, so np.floor(rc + 0.5) gives the pixel index."""
+
+    def pixel_to_plan(self, rc: _Array) -> _F64Array:
+        """Continuous pixel coordinates (..., 2) of (row, col) to plan points (..., 2) of (X, Y)."""
+
+    @property
+    def raster_from_plan(self) -> _F64Array:
+        """(3, 3) affine matrix from homogeneous plan points (X, Y, 1) to image points
+        (col, row, 1): OpenCV's (x, y) order, pixel centres on integers."""
+
+    @property
+    def plan_from_raster(self) -> _F64Array:
+        """(3, 3) inverse of raster_from_plan: (col, row, 1) to (X, Y, 1)."""
+
+    def __eq__(self, other: object) -> bool: ...
+    def __repr__(self) -> str: ...
+    def __getstate__(self) -> tuple[int, int, float, float, float, float]: ...
+    def __setstate__(self, state: tuple[int, int, float, float, float, float], /) -> None: ...
+
+# --- raster/ ------------------------------------------------------------------
+
+@overload
+def render(
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: npt.DTypeLike | None = None,
+    *,
+    out: npt.NDArray[_OutT],
+) -> npt.NDArray[_OutT]:
+    """Render plan-view boxes into a (num_classes, H, W) array, one binary channel per class.
+
+    boxes: (N, 5) of (x, y, yaw, length, width) in metres and radians, finite, length and width > 0.
+    classes: (N,) integer class ids in [0, num_classes) (int32 and int64 cross without a copy).
+    grid: a PlanGrid. dtype: uint8 (default), bool, float32 or float64.
+    out: optional C-contiguous writable array of shape (num_classes, H, W) and a supported dtype to
+    render into (a torch tensor's .numpy() view works: zero copy); it is returned.
+
+    A pixel is 1 when its centre lies inside a box of that class (edges: top-left rule); boxes of a
+    class are OR-ed. The GIL is released while rendering. Bad input raises ValueError or TypeError
+    naming the argument before anything is written."""
+
+@overload
+def render(
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: npt.DTypeLike,
+    out: npt.NDArray[_OutT],
+) -> npt.NDArray[_OutT]: ...
+@overload
+def render(
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: _UInt8DType | None = None,
+    out: None = None,
+) -> npt.NDArray[np.uint8]: ...
+@overload
+def render(
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: _BoolDType,
+    out: None = None,
+) -> npt.NDArray[np.bool_]: ...
+@overload
+def render(  # type: ignore[overload-overlap]  # np.float32 and np.float64 are not @final
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: _Float32DType,
+    out: None = None,
+) -> npt.NDArray[np.float32]: ...
+@overload
+def render(
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: _Float64DType,
+    out: None = None,
+) -> npt.NDArray[np.float64]: ...
+@overload
+def render(
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: npt.DTypeLike | None = None,
+    out: npt.NDArray[Any] | None = None,
+) -> npt.NDArray[Any]: ...
