@@ -4,6 +4,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <cmath>
+#include <stdexcept>
 #include <string>
 
 namespace planview::bindings {
@@ -25,6 +27,30 @@ inline py::array_t<double, py::array::c_style> as_float64(const py::handle& obj,
     throw py::type_error(std::string(name) + ": expected a float or integer array, got dtype " +
                          std::string(py::str(arr.dtype())));
   return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(arr);
+}
+
+/// Wraps py::vectorize(f): broadcasting failures become ValueError naming the
+/// arguments (pybind11 raises RuntimeError), errors raised by f pass through.
+template <typename F>
+auto vectorized(F f, const char* names) {
+  return [vf = py::vectorize(f), names](auto... args) mutable -> py::object {
+    using Arr = py::array_t<double, py::array::forcecast>;
+    auto as_array = [names](const py::object& o) {
+      Arr a = Arr::ensure(o);
+      if (!a) {
+        PyErr_Clear();
+        throw py::type_error(std::string(names) + ": expected numbers or numeric arrays");
+      }
+      return a;
+    };
+    try {
+      return vf(as_array(args)...);
+    } catch (const py::builtin_exception&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw py::value_error(std::string(names) + ": " + e.what());
+    }
+  };
 }
 
 /// Raises ValueError naming `name` unless every element of a float64 array is finite.

@@ -31,12 +31,13 @@ ArrayD as_points(const py::handle& obj, const char* name, py::ssize_t k) {
   return arr;
 }
 
-/// An (N, 5) float64 box array (a single (5,) box is accepted as (1, 5) when allow_single).
+/// An (N, 5) float64 box array of finite values; an empty sequence counts as zero boxes.
 ArrayD as_boxes(const py::handle& obj, const char* name) {
   ArrayD arr = as_float64(obj, name);
   if (arr.size() == 0 && arr.ndim() == 1) return ArrayD(std::vector<py::ssize_t>{0, 5});
   if (arr.ndim() != 2 || arr.shape(1) != 5)
     throw py::value_error(std::string(name) + ": expected shape (N, 5) of (x, y, yaw, length, width)");
+  require_finite(arr, name);
   return arr;
 }
 
@@ -61,31 +62,39 @@ void bind_geometry(py::module_& m) {
   m.attr("max_pixels_per_channel") = max_pixels_per_channel;
 
   // --- angles.hpp -----------------------------------------------------------
-  m.def("wrap_angle", py::vectorize(&wrap_angle<double>), py::arg("angle"),
+  m.def("wrap_angle", [](py::object a) { return vectorized(&wrap_angle<double>, "angle")(a); }, py::arg("angle"),
         "Wrap angles (radians) to [0, 2*pi). Scalars or arrays; NaN stays NaN.");
-  m.def("angle_difference", py::vectorize(&angle_difference<double>), py::arg("a"), py::arg("b"),
+  m.def("angle_difference", [](py::object a, py::object b) { return vectorized(&angle_difference<double>, "a, b")(a, b); }, py::arg("a"), py::arg("b"),
         "The shortest signed angle from b to a, in (-pi, pi]. Broadcasts.");
   m.def(
       "compose_yaw",
-      py::vectorize([](double theta_l, double x, double f) {
-        require_focal(f);
-        return compose_yaw(theta_l, x, f);
-      }),
+      [](py::object theta_l, py::object x, py::object f) {
+        return vectorized(
+            [](double t, double xx, double ff) {
+              require_focal(ff);
+              return compose_yaw(t, xx, ff);
+            },
+            "theta_l, x, f")(theta_l, x, f);
+      },
       py::arg("theta_l"), py::arg("x"), py::arg("f"),
       "The paper's global yaw wrap(theta_l - atan2(x, f)) from the local yaw theta_l of an object whose\n"
       "2D box centre lies x pixels right of the principal point, focal length f > 0 (pixels). Broadcasts.\n"
       "Raises ValueError if f <= 0.");
   m.def(
       "local_yaw",
-      py::vectorize([](double theta, double x, double f) {
-        require_focal(f);
-        return local_yaw(theta, x, f);
-      }),
+      [](py::object theta, py::object x, py::object f) {
+        return vectorized(
+            [](double t, double xx, double ff) {
+              require_focal(ff);
+              return local_yaw(t, xx, ff);
+            },
+            "theta, x, f")(theta, x, f);
+      },
       py::arg("theta"), py::arg("x"), py::arg("f"),
       "Inverse of compose_yaw: the local yaw wrap(theta + atan2(x, f)). Broadcasts. Raises ValueError if f <= 0.");
-  m.def("yaw_from_kitti", py::vectorize(&yaw_from_kitti<double>), py::arg("angle"),
+  m.def("yaw_from_kitti", [](py::object a) { return vectorized(&yaw_from_kitti<double>, "angle")(a); }, py::arg("angle"),
         "Plan-view yaw (or local yaw) from a KITTI rotation_y (or alpha): wrap(-angle - pi/2), in [0, 2*pi).");
-  m.def("yaw_to_kitti", py::vectorize(&yaw_to_kitti<double>), py::arg("yaw"),
+  m.def("yaw_to_kitti", [](py::object a) { return vectorized(&yaw_to_kitti<double>, "yaw")(a); }, py::arg("yaw"),
         "KITTI rotation_y (or alpha) from a plan-view yaw (or local yaw), in [-pi, pi).");
 
   // --- camera.hpp -----------------------------------------------------------
@@ -109,14 +118,14 @@ void bind_geometry(py::module_& m) {
       .def_readonly("cy", &CameraD::cy, "Principal point row, pixels.")
       .def(
           "horizontal_offset", [](const CameraD& c, py::object u) {
-            return py::vectorize([&c](double uu) { return c.horizontal_offset(uu); })(u);
+            return vectorized([&c](double uu) { return c.horizontal_offset(uu); }, "u")(u);
           },
           py::arg("u"), "The horizontal offset x = u - cx of image columns u. Broadcasts.")
       .def(
           "plan_position",
           [](const CameraD& c, py::object u, py::object depth) {
-            auto X = py::vectorize([&c](double uu, double d) { return c.plan_position(uu, d).x(); })(u, depth);
-            auto Y = py::vectorize([](double, double d) { return d; })(u, depth);
+            auto X = vectorized([&c](double uu, double d) { return c.plan_position(uu, d).x(); }, "u, depth")(u, depth);
+            auto Y = vectorized([](double, double d) { return d; }, "u, depth")(u, depth);
             return py::make_tuple(X, Y);
           },
           py::arg("u"), py::arg("depth"),
@@ -125,10 +134,12 @@ void bind_geometry(py::module_& m) {
       .def(
           "image_column",
           [](const CameraD& c, py::object X, py::object Y) {
-            return py::vectorize([&c](double x, double y) {
-              if (!(y > 0.0)) throw py::value_error("Y: must be > 0 (in front of the camera)");
-              return c.image_column(x, y);
-            })(X, Y);
+            return vectorized(
+                [&c](double x, double y) {
+                  if (!(y > 0.0)) throw py::value_error("Y: must be > 0 (in front of the camera)");
+                  return c.image_column(x, y);
+                },
+                "X, Y")(X, Y);
           },
           py::arg("X"), py::arg("Y"), "Inverse of plan_position: the image column cx + f X / Y, Y > 0. Broadcasts.")
       .def("__repr__",
@@ -137,7 +148,13 @@ void bind_geometry(py::module_& m) {
                     std::string(py::repr(py::float_(c.cx))) + ", cy=" + std::string(py::repr(py::float_(c.cy))) +
                     ")";
            })
-      .def("__eq__", [](const CameraD& a, const CameraD& b) { return a.f == b.f && a.cx == b.cx && a.cy == b.cy; })
+      .def("__eq__",
+           [](const CameraD& a, py::object other) -> py::object {
+             if (!py::isinstance<CameraD>(other)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+             const CameraD& b = other.cast<const CameraD&>();
+             return py::bool_(a.f == b.f && a.cx == b.cx && a.cy == b.cy);
+           })
+      .def("__hash__", [](const CameraD& c) { return py::hash(py::make_tuple(c.f, c.cx, c.cy)); })
       .def(py::pickle([](const CameraD& c) { return py::make_tuple(c.f, c.cx, c.cy); },
                       [](py::tuple t) { return CameraD(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>()); }));
 
@@ -192,6 +209,7 @@ void bind_geometry(py::module_& m) {
       "box_corners",
       [](py::object boxes) {
         ArrayD b = as_points(boxes, "boxes", 5);
+        require_finite(b, "boxes");
         std::vector<py::ssize_t> shape = shape_of(b);
         shape.back() = 4;
         shape.push_back(2);
@@ -216,6 +234,7 @@ void bind_geometry(py::module_& m) {
       [](py::object boxes, py::object points) {
         ArrayD b = as_boxes(boxes, "boxes");
         ArrayD pts = as_points(points, "points", 2);
+        require_finite(pts, "points");
         const py::ssize_t n = b.shape(0), k = pts.size() / 2;
         py::array_t<bool> out(std::vector<py::ssize_t>{n, k});
         bool* o = out.mutable_data();
@@ -283,9 +302,15 @@ void bind_geometry(py::module_& m) {
                              "(col, row, 1): OpenCV's (x, y) order, pixel centres on integers.")
       .def_property_readonly("plan_from_raster", [](const GridD& g) { return matrix_to_array(g.plan_from_raster()); },
                              "(3, 3) inverse of raster_from_plan: (col, row, 1) to (X, Y, 1).")
-      .def("__eq__", [](const GridD& a, const GridD& b) {
-        return a.height == b.height && a.width == b.width && a.x0 == b.x0 && a.x1 == b.x1 && a.y0 == b.y0 && a.y1 == b.y1;
-      })
+      .def("__eq__",
+           [](const GridD& a, py::object other) -> py::object {
+             if (!py::isinstance<GridD>(other)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+             const GridD& b = other.cast<const GridD&>();
+             return py::bool_(a.height == b.height && a.width == b.width && a.x0 == b.x0 && a.x1 == b.x1 &&
+                              a.y0 == b.y0 && a.y1 == b.y1);
+           })
+      .def("__hash__",
+           [](const GridD& g) { return py::hash(py::make_tuple(g.height, g.width, g.x0, g.x1, g.y0, g.y1)); })
       .def("__repr__",
            [](const GridD& g) {
              return "PlanGrid(size=(" + std::to_string(g.height) + ", " + std::to_string(g.width) + "), x_range=(" +

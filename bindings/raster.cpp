@@ -1,4 +1,6 @@
 // Bindings of raster/: pv.render, pv.render_batch and the SIMD backend switch.
+#include <unistd.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,6 +22,9 @@ enum class OutType { u8, boolean, f32, f64 };
 
 OutType out_type_of(const py::dtype& dt, const char* name) {
   const char kind = dt.kind();
+  if (!dt.attr("isnative").cast<bool>())
+    throw py::type_error(std::string(name) + ": dtype " + std::string(py::str(dt)) +
+                         " is not in native byte order");
   const auto size = dt.itemsize();
   if (kind == 'u' && size == 1) return OutType::u8;
   if (kind == 'b') return OutType::boolean;
@@ -80,18 +85,29 @@ std::string shape_text(const std::vector<py::ssize_t>& shape) {
   return s + ")";
 }
 
+/// The dtype argument as an output type; TypeError naming `dtype` for anything else.
+OutType dtype_arg(const py::object& dtype) {
+  py::dtype dt;
+  try {
+    dt = py::dtype::from_args(dtype);
+  } catch (py::error_already_set&) {
+    throw py::type_error("dtype: " + std::string(py::repr(dtype)) + " is not a dtype (use uint8, bool, float32 or float64)");
+  }
+  return out_type_of(dt, "dtype");
+}
+
 /// The output array: the caller's `out` after checks, or a new one.
 py::array prepare_out(const py::object& out, const py::object& dtype, const std::vector<py::ssize_t>& shape,
                       OutType& type) {
   if (out.is_none()) {
-    type = dtype.is_none() ? OutType::u8 : out_type_of(py::dtype::from_args(dtype), "dtype");
+    type = dtype.is_none() ? OutType::u8 : dtype_arg(dtype);
     return py::array(dtype_of(type), shape);
   }
   if (!py::isinstance<py::array>(out))
     throw py::type_error("out: expected a numpy array (use tensor.numpy() for a torch tensor)");
   py::array arr = py::reinterpret_borrow<py::array>(out);
   type = out_type_of(arr.dtype(), "out");
-  if (!dtype.is_none() && out_type_of(py::dtype::from_args(dtype), "dtype") != type)
+  if (!dtype.is_none() && dtype_arg(dtype) != type)
     throw py::type_error("out: dtype " + std::string(py::str(arr.dtype())) + " differs from the dtype argument");
   bool same = static_cast<std::size_t>(arr.ndim()) == shape.size();
   for (std::size_t i = 0; same && i < shape.size(); ++i) same = arr.shape(i) == shape[i];
@@ -124,12 +140,23 @@ int checked_num_classes(std::int64_t num_classes) {
   return static_cast<int>(num_classes);
 }
 
-/// Refuses outputs too large to allocate before numpy tries.
+/// This machine's physical memory in bytes (2^46 where unknown).
+std::int64_t physical_memory_bytes() {
+#if defined(_SC_PHYS_PAGES) && defined(_SC_PAGESIZE)
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0) return std::int64_t(pages) * std::int64_t(page);
+#endif
+  return std::int64_t(1) << 46;
+}
+
+/// Refuses a new output larger than physical memory before numpy tries to allocate it.
 void check_output_size(std::int64_t frames, int num_classes, const GridD& grid, OutType type) {
   const std::int64_t elem = type == OutType::f64 ? 8 : type == OutType::f32 ? 4 : 1;
-  const std::int64_t limit = std::int64_t(1) << 46;  // 64 TiB: far above any machine
+  const std::int64_t limit = physical_memory_bytes();
   if (grid.num_pixels() > limit / elem / num_classes / frames)
-    throw py::value_error("grid: the output would need more than 2^46 bytes");
+    throw py::value_error("num_classes, grid: the output (" + std::to_string(frames) + " x " +
+                          std::to_string(num_classes) + " x " + std::to_string(grid.height) + " x " +
+                          std::to_string(grid.width) + ") would not fit in this machine's memory");
 }
 
 }  // namespace
@@ -151,7 +178,7 @@ void bind_raster(py::module_& m) {
         const std::size_t n = static_cast<std::size_t>(b.shape(0));
         py::array ids = convert_ids(classes, n, "classes");
         OutType type;
-        if (out.is_none()) check_output_size(1, num_classes, grid, dtype.is_none() ? OutType::u8 : out_type_of(py::dtype::from_args(dtype), "dtype"));
+        if (out.is_none()) check_output_size(1, num_classes, grid, dtype.is_none() ? OutType::u8 : dtype_arg(dtype));
         py::array result = prepare_out(out, dtype, {num_classes, grid.height, grid.width}, type);
         void* data = result.mutable_data();
         with_types(type, ids, data, [&](auto* cls, auto* dst) {
@@ -186,7 +213,7 @@ void bind_raster(py::module_& m) {
         auto frames = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(
             convert_ids(frame_index, n, "frame_index"));
         OutType type;
-        if (out.is_none()) check_output_size(batch_size, num_classes, grid, dtype.is_none() ? OutType::u8 : out_type_of(py::dtype::from_args(dtype), "dtype"));
+        if (out.is_none()) check_output_size(batch_size, num_classes, grid, dtype.is_none() ? OutType::u8 : dtype_arg(dtype));
         py::array result = prepare_out(out, dtype, {batch_size, num_classes, grid.height, grid.width}, type);
         void* data = result.mutable_data();
         with_types(type, ids, data, [&](auto* cls, auto* dst) {

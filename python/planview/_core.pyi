@@ -288,3 +288,46 @@ def render(
     dtype: npt.DTypeLike | None = None,
     out: npt.NDArray[Any] | None = None,
 ) -> npt.NDArray[Any]: ...
+
+@overload
+def render_batch(
+    boxes: _Array,
+    classes: _Array,
+    frame_index: _Array,
+    batch_size: SupportsIndex,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: npt.DTypeLike | None = None,
+    *,
+    out: npt.NDArray[_OutT],
+    threads: int = 0,
+) -> npt.NDArray[_OutT]:
+    """Render a batch of frames into a (batch_size, num_classes, H, W) array.
+
+    boxes (N, 5) and classes (N,) as in render; frame_index (N,) integers in [0, batch_size) say which
+    frame each box belongs to. Frame f equals render() of the boxes with frame_index == f.
+    threads: worker threads (0 = all cores), started per call with the GIL released. dtype and out
+    as in render; bad input raises ValueError or TypeError naming the argument before any write."""
+
+@overload
+def render_batch(
+    boxes: _Array,
+    classes: _Array,
+    frame_index: _Array,
+    batch_size: SupportsIndex,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: npt.DTypeLike | None = None,
+    out: npt.NDArray[Any] | None = None,
+    threads: int = 0,
+) -> npt.NDArray[Any]: ...
+def simd_backend() -> Literal["scalar", "sse2", "avx2", "avx512"]:
+    """The SIMD kernel in use: 'scalar', 'sse2', 'avx2' or 'avx512'. The best this CPU supports unless
+    PLANVIEW_ISA (read at import) or set_simd_backend chose a lower one. All give identical images."""
+
+def simd_backends() -> list[str]:
+    """The SIMD kernels this CPU supports, lowest first."""
+
+def set_simd_backend(name: str) -> str:
+    """Use the named SIMD kernel from now on (all threads) and return the previous one's name; for tests
+    and benchmarks. Raises ValueError for an unknown or unsupported name."""

@@ -64,11 +64,16 @@ void zero_output(Out* out, std::int64_t count) {
 /// Boxes set up per chunk of the fused path (on the stack: 256 x 80 bytes).
 constexpr std::size_t fused_chunk = 256;
 
-/// Rows per tile of the fused path: about 16 KiB of one channel, so that a tile
-/// stays in L1 while it is zeroed and its boxes are drawn.
+#ifndef PLANVIEW_TILE_BYTES
+/// Bytes per tile of the fused path (of one channel): small enough to stay in L1.
+#define PLANVIEW_TILE_BYTES 16384
+#endif
+
+/// Rows per tile of the fused path: about PLANVIEW_TILE_BYTES of one channel, so
+/// that a tile stays in L1 while it is zeroed and its boxes are drawn.
 template <typename Out>
 std::int64_t tile_rows(std::int64_t width) {
-  const std::int64_t rows = std::int64_t(16384) / (width * std::int64_t(sizeof(Out)));
+  const std::int64_t rows = std::int64_t(PLANVIEW_TILE_BYTES) / (width * std::int64_t(sizeof(Out)));
   return rows > 0 ? rows : 1;
 }
 
