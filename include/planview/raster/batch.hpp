@@ -12,7 +12,10 @@
 #include <type_traits>
 #include <vector>
 
+#include "planview/detail/config.hpp"
 #include "planview/raster/render.hpp"
+
+PLANVIEW_FP_EXACT_BEGIN
 
 namespace planview {
 
@@ -82,3 +85,5 @@ void render_batch(const T* boxes_n5, const Class* classes, const Index* frame_in
 }
 
 }  // namespace planview
+
+PLANVIEW_FP_EXACT_END

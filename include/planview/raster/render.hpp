@@ -18,10 +18,13 @@
 #include <vector>
 
 #include "planview/box.hpp"
+#include "planview/detail/config.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/box_spans.hpp"
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/span_fill.hpp"
+
+PLANVIEW_FP_EXACT_BEGIN
 
 namespace planview {
 
@@ -206,3 +209,5 @@ void render_boxes_reference(const T* boxes_n5, const Class* classes, std::size_t
 }
 
 }  // namespace planview
+
+PLANVIEW_FP_EXACT_END
