@@ -1,0 +1,122 @@
+"""Every SIMD backend writes the scalar kernel's image bit for bit, and PLANVIEW_ISA selects them.
+
+The scalar kernel itself is checked against shapely in test_render_reference.py; here the
+fast kernels are checked against it on thousands of random scenes: random grids (square and
+non-square pixels, 1 px to a few hundred), boxes of every size and yaw, exact axis-aligned
+boxes, boxes on and beyond the grid's edges, every output dtype.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import planview as pv
+import pytest
+
+DTYPES = (np.uint8, np.bool_, np.float32, np.float64)
+
+
+def random_scene(rng: np.random.Generator):
+    h, w = (int(v) for v in rng.integers(1, 200, 2))
+    x0, y0 = rng.uniform(-40, 10, 2)
+    grid = pv.PlanGrid((h, w), (x0, x0 + rng.uniform(0.5, 80)), (y0, y0 + rng.uniform(0.5, 80)))
+    n = int(rng.integers(0, 60))
+    boxes = np.column_stack(
+        [
+            rng.uniform(x0 - 10, x0 + 90, n),
+            rng.uniform(y0 - 10, y0 + 90, n),
+            rng.uniform(-20, 20, n),
+            rng.exponential(4, n) + 1e-4,
+            rng.exponential(2, n) + 1e-4,
+        ]
+    )
+    kind = rng.integers(0, 4)
+    if kind == 0:  # exact multiples of pi/2
+        boxes[:, 2] = rng.integers(-8, 8, n) * (np.pi / 2)
+    elif kind == 1:  # centres and sizes on the pixel lattice (edges through centres and boundaries)
+        sx, sy = (grid.x_range[1] - x0) / w, (grid.y_range[1] - y0) / h
+        boxes[:, 0] = x0 + rng.integers(-5, w + 5, n) * sx / 2
+        boxes[:, 1] = y0 + rng.integers(-5, h + 5, n) * sy / 2
+        boxes[:, 3] = rng.integers(1, 40, n) * sy / 2
+        boxes[:, 4] = rng.integers(1, 40, n) * sx / 2
+        boxes[:, 2] = 0.0
+    classes = rng.integers(0, 3, n)
+    return boxes, classes, grid
+
+
+@pytest.fixture
+def restore_backend():
+    previous = pv.simd_backend()
+    yield
+    pv.set_simd_backend(previous)
+
+
+@pytest.mark.parametrize("backend", [b for b in pv.simd_backends() if b != "scalar"])
+def test_backend_matches_scalar_bit_for_bit(backend, restore_backend):
+    rng = np.random.default_rng(1234)
+    for trial in range(2000):
+        boxes, classes, grid = random_scene(rng)
+        dtype = DTYPES[trial % len(DTYPES)]
+        pv.set_simd_backend("scalar")
+        expected = pv.render(boxes, classes, grid, 3, dtype=dtype)
+        pv.set_simd_backend(backend)
+        got = pv.render(boxes, classes, grid, 3, dtype=dtype)
+        assert got.tobytes() == expected.tobytes(), f"trial {trial}: {backend} differs from scalar"
+
+
+@pytest.mark.parametrize("backend", pv.simd_backends())
+def test_many_boxes_beyond_the_stack_chunk(backend, restore_backend):
+    # More boxes than one set-up chunk (256): the rest are drawn box by box; same image.
+    rng = np.random.default_rng(7)
+    grid = pv.PlanGrid((96, 80), (-10, 10), (0, 24))
+    boxes = np.column_stack(
+        [
+            rng.uniform(-12, 12, 700),
+            rng.uniform(-2, 26, 700),
+            rng.uniform(0, 7, 700),
+            rng.uniform(0.1, 3, 700),
+            rng.uniform(0.1, 2, 700),
+        ]
+    )
+    classes = rng.integers(0, 2, 700)
+    pv.set_simd_backend("scalar")
+    # Independent of chunking: OR of per-box renders.
+    expected = np.zeros((2, 96, 80), bool)
+    for b, c in zip(boxes, classes):
+        expected[c] |= pv.render(b[None], [0], grid, 1, dtype=bool)[0]
+    pv.set_simd_backend(backend)
+    assert np.array_equal(pv.render(boxes, classes, grid, 2, dtype=bool), expected)
+
+
+def test_set_simd_backend_rejects_unknown_names(restore_backend):
+    with pytest.raises(ValueError, match="backend"):
+        pv.set_simd_backend("neon9000")
+    assert pv.simd_backends()[0] == "scalar"
+    assert pv.simd_backend() in pv.simd_backends()
+
+
+def _import_with_isa(isa: str) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PLANVIEW_ISA=isa)
+    return subprocess.run(
+        [sys.executable, "-c", "import planview as pv; print(pv.simd_backend())"],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+
+
+@pytest.mark.parametrize("isa", pv.simd_backends())
+def test_planview_isa_environment_variable_selects_backend(isa):
+    result = _import_with_isa(isa)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == isa
+
+
+def test_planview_isa_typo_fails_at_import():
+    result = _import_with_isa("avx3")
+    assert result.returncode != 0
+    assert "unknown SIMD backend 'avx3'" in result.stderr
