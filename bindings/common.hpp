@@ -36,6 +36,7 @@ auto vectorized(F f, const char* names) {
   return [vf = py::vectorize(f), names](auto... args) mutable -> py::object {
     using Arr = py::array_t<double, py::array::forcecast>;
     auto as_array = [names](const py::object& o) {
+      if (o.is_none()) throw py::type_error(std::string(names) + ": expected numbers, got None");
       Arr a = Arr::ensure(o);
       if (!a) {
         PyErr_Clear();

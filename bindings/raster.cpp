@@ -22,7 +22,10 @@ enum class OutType { u8, boolean, f32, f64 };
 
 OutType out_type_of(const py::dtype& dt, const char* name) {
   const char kind = dt.kind();
-  if (!dt.attr("isnative").cast<bool>())
+  const char order = dt.byteorder();  // '=' native, '|' not applicable, '<' or '>' explicit
+  const std::uint16_t probe = 1;
+  const char native = *reinterpret_cast<const unsigned char*>(&probe) == 1 ? '<' : '>';
+  if (order != '=' && order != '|' && order != native)
     throw py::type_error(std::string(name) + ": dtype " + std::string(py::str(dt)) +
                          " is not in native byte order");
   const auto size = dt.itemsize();
@@ -43,8 +46,15 @@ py::dtype dtype_of(OutType t) {
   }
 }
 
+inline int PyArray_NDIM_(const py::handle& h) { return py::reinterpret_borrow<py::array>(h).ndim(); }
+inline py::ssize_t PyArray_DIM0_(const py::handle& h) { return py::reinterpret_borrow<py::array>(h).shape(0); }
+
 /// An (N, 5) float64 box array; an empty sequence counts as zero boxes.
 ArrayD convert_boxes(const py::handle& boxes) {
+  if (py::isinstance<ArrayD>(boxes)) {  // the common case, no conversion
+    ArrayD arr = py::reinterpret_borrow<ArrayD>(boxes);
+    if (arr.ndim() == 2 && arr.shape(1) == 5) return arr;
+  }
   ArrayD arr = as_float64(boxes, "boxes");
   if (arr.ndim() == 1 && arr.size() == 0) return ArrayD(std::vector<py::ssize_t>{0, 5});
   if (arr.ndim() != 2 || arr.shape(1) != 5)
@@ -56,6 +66,11 @@ ArrayD convert_boxes(const py::handle& boxes) {
 /// types are converted; int32 and int64 cross without a copy). Values are checked
 /// in C++ before anything is written.
 py::array convert_ids(const py::handle& obj, std::size_t n, const char* name) {
+  using I32 = py::array_t<std::int32_t, py::array::c_style>;
+  using I64 = py::array_t<std::int64_t, py::array::c_style>;
+  if ((py::isinstance<I64>(obj) || py::isinstance<I32>(obj)) && PyArray_NDIM_(obj) == 1 &&
+      static_cast<std::size_t>(PyArray_DIM0_(obj)) == n)
+    return py::reinterpret_borrow<py::array>(obj);  // the common case, no conversion
   py::array arr = py::array::ensure(obj);
   if (!arr) {
     PyErr_Clear();
@@ -159,6 +174,166 @@ void check_output_size(std::int64_t frames, int num_classes, const GridD& grid, 
                           std::to_string(grid.width) + ") would not fit in this machine's memory");
 }
 
+/// pv.render: see its docstring below.
+py::object render_impl(py::handle boxes, py::handle classes, const GridD& grid, std::int64_t num_classes_,
+                       py::object dtype, py::object out) {
+  const int num_classes = checked_num_classes(num_classes_);
+  ArrayD b = convert_boxes(boxes);
+  const std::size_t n = static_cast<std::size_t>(b.shape(0));
+  py::array ids = convert_ids(classes, n, "classes");
+  OutType type;
+  if (out.is_none()) check_output_size(1, num_classes, grid, dtype.is_none() ? OutType::u8 : dtype_arg(dtype));
+  py::array result = prepare_out(out, dtype, {num_classes, grid.height, grid.width}, type);
+  void* data = result.mutable_data();
+  with_types(type, ids, data, [&](auto* cls, auto* dst) {
+    // render_boxes checks the values (NaN, sizes, ids) before it writes anything.
+    py::gil_scoped_release release;
+    render_boxes(b.data(), cls, n, grid, num_classes, dst);
+  });
+  return std::move(result);
+}
+
+/// pv.render_batch: see its docstring below.
+py::object render_batch_impl(py::handle boxes, py::handle classes, py::handle frame_index, std::int64_t batch_size,
+                             const GridD& grid, std::int64_t num_classes_, py::object dtype, py::object out,
+                             std::int64_t threads) {
+  const int num_classes = checked_num_classes(num_classes_);
+  if (batch_size < 1) throw py::value_error("batch_size: must be >= 1");
+  if (threads < 0 || threads > 4096) throw py::value_error("threads: must be in [0, 4096] (0 means all cores)");
+  ArrayD b = convert_boxes(boxes);
+  const std::size_t n = static_cast<std::size_t>(b.shape(0));
+  py::array ids = convert_ids(classes, n, "classes");
+  auto frames = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(
+      convert_ids(frame_index, n, "frame_index"));
+  OutType type;
+  if (out.is_none())
+    check_output_size(batch_size, num_classes, grid, dtype.is_none() ? OutType::u8 : dtype_arg(dtype));
+  py::array result = prepare_out(out, dtype, {batch_size, num_classes, grid.height, grid.width}, type);
+  void* data = result.mutable_data();
+  with_types(type, ids, data, [&](auto* cls, auto* dst) {
+    py::gil_scoped_release release;
+    render_batch(b.data(), cls, frames.data(), n, batch_size, grid, num_classes, dst, static_cast<int>(threads));
+  });
+  return std::move(result);
+}
+
+// --- the fast calling convention ------------------------------------------------
+// pybind11's keyword handling costs about a microsecond per call, as much as
+// drawing a dozen boxes; render and render_batch are called per sample, so they
+// take CPython's vectorcall (METH_FASTCALL | METH_KEYWORDS) and parse by hand.
+
+/// Sorts positional and keyword arguments into slots[0, count) by the names;
+/// missing optional slots stay null. Raises TypeError as CPython would.
+void parse_arguments(const char* function, const char* const* names, int required, int count,
+                     PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames, PyObject** slots) {
+  if (nargs > count)
+    throw py::type_error(std::string(function) + "() takes at most " + std::to_string(count) +
+                         " arguments (" + std::to_string(nargs) + " given)");
+  for (int i = 0; i < count; ++i) slots[i] = i < nargs ? args[i] : nullptr;
+  const Py_ssize_t nkw = kwnames ? PyTuple_GET_SIZE(kwnames) : 0;
+  for (Py_ssize_t k = 0; k < nkw; ++k) {
+    PyObject* key = PyTuple_GET_ITEM(kwnames, k);
+    int slot = -1;
+    for (int i = 0; i < count && slot < 0; ++i)
+      if (PyUnicode_CompareWithASCIIString(key, names[i]) == 0) slot = i;
+    if (slot < 0)
+      throw py::type_error(std::string(function) + "() got an unexpected keyword argument '" +
+                           py::str(key).cast<std::string>() + "'");
+    if (slots[slot])
+      throw py::type_error(std::string(function) + "() got multiple values for argument '" + names[slot] + "'");
+    slots[slot] = args[nargs + k];
+  }
+  for (int i = 0; i < required; ++i)
+    if (!slots[i])
+      throw py::type_error(std::string(function) + "() missing required argument '" + names[i] + "'");
+}
+
+const GridD& grid_arg(PyObject* obj) {
+  py::handle h(obj);
+  if (!py::isinstance<GridD>(h)) throw py::type_error("grid: expected a planview.PlanGrid");
+  return h.cast<const GridD&>();
+}
+
+std::int64_t int_arg(PyObject* obj, const char* name) {
+  if (!PyLong_Check(obj) && !PyIndex_Check(obj)) throw py::type_error(std::string(name) + ": expected an integer");
+  if (PyBool_Check(obj)) throw py::type_error(std::string(name) + ": expected an integer, not a bool");
+  int overflow = 0;
+  py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(obj));
+  if (!index) throw py::error_already_set();
+  const long long v = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
+  if (overflow) throw py::value_error(std::string(name) + ": out of range");
+  return v;
+}
+
+py::object optional_arg(PyObject* obj) {
+  return obj ? py::reinterpret_borrow<py::object>(obj) : py::none();
+}
+
+/// Runs f, turning C++ exceptions into the Python error they stand for.
+template <typename F>
+PyObject* guarded(F&& f) {
+  try {
+    return f().release().ptr();
+  } catch (py::error_already_set& e) {
+    e.restore();
+  } catch (py::builtin_exception& e) {
+    e.set_error();
+  } catch (const std::invalid_argument& e) {
+    PyErr_SetString(PyExc_ValueError, e.what());
+  } catch (const std::bad_alloc&) {
+    PyErr_NoMemory();
+  } catch (const std::exception& e) {
+    PyErr_SetString(PyExc_RuntimeError, e.what());
+  }
+  return nullptr;
+}
+
+PyObject* render_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
+  return guarded([&] {
+    static const char* const names[] = {"boxes", "classes", "grid", "num_classes", "dtype", "out"};
+    PyObject* a[6];
+    parse_arguments("render", names, 4, 6, args, nargs, kwnames, a);
+    return render_impl(a[0], a[1], grid_arg(a[2]), int_arg(a[3], "num_classes"), optional_arg(a[4]),
+                       optional_arg(a[5]));
+  });
+}
+
+PyObject* render_batch_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
+  return guarded([&] {
+    static const char* const names[] = {"boxes", "classes", "frame_index", "batch_size", "grid",
+                                        "num_classes", "dtype", "out", "threads"};
+    PyObject* a[9];
+    parse_arguments("render_batch", names, 6, 9, args, nargs, kwnames, a);
+    return render_batch_impl(a[0], a[1], a[2], int_arg(a[3], "batch_size"), grid_arg(a[4]),
+                             int_arg(a[5], "num_classes"), optional_arg(a[6]), optional_arg(a[7]),
+                             a[8] ? int_arg(a[8], "threads") : 0);
+  });
+}
+
+PyMethodDef fast_methods[] = {
+    {"render", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_fastcall)),
+     METH_FASTCALL | METH_KEYWORDS,
+     "render(boxes, classes, grid, num_classes, dtype=None, out=None)\n--\n\n"
+     "Render plan-view boxes into a (num_classes, H, W) array, one binary channel per class.\n\n"
+     "boxes: (N, 5) of (x, y, yaw, length, width) in metres and radians, finite, length and width > 0.\n"
+     "classes: (N,) integer class ids in [0, num_classes) (int32 and int64 cross without a copy).\n"
+     "grid: a PlanGrid. dtype: uint8 (default), bool, float32 or float64.\n"
+     "out: optional C-contiguous writable array of shape (num_classes, H, W) and a supported dtype to\n"
+     "render into (a torch tensor's .numpy() view works: zero copy); it is returned.\n\n"
+     "A pixel is 1 when its centre lies inside a box of that class (edges: top-left rule); boxes of a\n"
+     "class are OR-ed. The GIL is released while rendering. Bad input raises ValueError or TypeError\n"
+     "naming the argument before anything is written."},
+    {"render_batch", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_batch_fastcall)),
+     METH_FASTCALL | METH_KEYWORDS,
+     "render_batch(boxes, classes, frame_index, batch_size, grid, num_classes, dtype=None, out=None, threads=0)"
+     "\n--\n\n"
+     "Render a batch of frames into a (batch_size, num_classes, H, W) array.\n\n"
+     "boxes (N, 5) and classes (N,) as in render; frame_index (N,) integers in [0, batch_size) say which\n"
+     "frame each box belongs to. Frame f equals render() of the boxes with frame_index == f.\n"
+     "threads: worker threads (0 = all cores), started per call with the GIL released. dtype and out\n"
+     "as in render; bad input raises ValueError or TypeError naming the argument before any write."},
+    {nullptr, nullptr, 0, nullptr}};
+
 }  // namespace
 
 void bind_raster(py::module_& m) {
@@ -169,66 +344,11 @@ void bind_raster(py::module_& m) {
       throw py::import_error(std::string("PLANVIEW_ISA=") + env + " is not supported on this CPU (best: " +
                              simd_backend_name(best_simd_backend()) + ")");
   }
-  m.def(
-      "render",
-      [](py::object boxes, py::object classes, const GridD& grid, std::int64_t num_classes_, py::object dtype,
-         py::object out) {
-        const int num_classes = checked_num_classes(num_classes_);
-        ArrayD b = convert_boxes(boxes);
-        const std::size_t n = static_cast<std::size_t>(b.shape(0));
-        py::array ids = convert_ids(classes, n, "classes");
-        OutType type;
-        if (out.is_none()) check_output_size(1, num_classes, grid, dtype.is_none() ? OutType::u8 : dtype_arg(dtype));
-        py::array result = prepare_out(out, dtype, {num_classes, grid.height, grid.width}, type);
-        void* data = result.mutable_data();
-        with_types(type, ids, data, [&](auto* cls, auto* dst) {
-          // render_boxes checks the values (NaN, sizes, ids) before it writes anything.
-          py::gil_scoped_release release;
-          render_boxes(b.data(), cls, n, grid, num_classes, dst);
-        });
-        return result;
-      },
-      py::arg("boxes"), py::arg("classes"), py::arg("grid"), py::arg("num_classes"), py::arg("dtype") = py::none(),
-      py::arg("out") = py::none(),
-      "Render plan-view boxes into a (num_classes, H, W) array, one binary channel per class.\n\n"
-      "boxes: (N, 5) of (x, y, yaw, length, width) in metres and radians, finite, length and width > 0.\n"
-      "classes: (N,) integer class ids in [0, num_classes) (int32 and int64 cross without a copy).\n"
-      "grid: a PlanGrid. dtype: uint8 (default), bool, float32 or float64.\n"
-      "out: optional C-contiguous writable array of shape (num_classes, H, W) and a supported dtype to\n"
-      "render into (a torch tensor's .numpy() view works: zero copy); it is returned.\n\n"
-      "A pixel is 1 when its centre lies inside a box of that class (edges: top-left rule); boxes of a\n"
-      "class are OR-ed. The GIL is released while rendering. Bad input raises ValueError or TypeError\n"
-      "naming the argument before anything is written.");
-
-  m.def(
-      "render_batch",
-      [](py::object boxes, py::object classes, py::object frame_index, std::int64_t batch_size, const GridD& grid,
-         std::int64_t num_classes_, py::object dtype, py::object out, int threads) {
-        const int num_classes = checked_num_classes(num_classes_);
-        if (batch_size < 1) throw py::value_error("batch_size: must be >= 1");
-        if (threads < 0) throw py::value_error("threads: must be >= 0 (0 means all cores)");
-        ArrayD b = convert_boxes(boxes);
-        const std::size_t n = static_cast<std::size_t>(b.shape(0));
-        py::array ids = convert_ids(classes, n, "classes");
-        auto frames = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(
-            convert_ids(frame_index, n, "frame_index"));
-        OutType type;
-        if (out.is_none()) check_output_size(batch_size, num_classes, grid, dtype.is_none() ? OutType::u8 : dtype_arg(dtype));
-        py::array result = prepare_out(out, dtype, {batch_size, num_classes, grid.height, grid.width}, type);
-        void* data = result.mutable_data();
-        with_types(type, ids, data, [&](auto* cls, auto* dst) {
-          py::gil_scoped_release release;
-          render_batch(b.data(), cls, frames.data(), n, batch_size, grid, num_classes, dst, threads);
-        });
-        return result;
-      },
-      py::arg("boxes"), py::arg("classes"), py::arg("frame_index"), py::arg("batch_size"), py::arg("grid"),
-      py::arg("num_classes"), py::arg("dtype") = py::none(), py::arg("out") = py::none(), py::arg("threads") = 0,
-      "Render a batch of frames into a (batch_size, num_classes, H, W) array.\n\n"
-      "boxes (N, 5) and classes (N,) as in render; frame_index (N,) integers in [0, batch_size) say which\n"
-      "frame each box belongs to. Frame f equals render() of the boxes with frame_index == f.\n"
-      "threads: worker threads (0 = all cores), started per call with the GIL released. dtype and out\n"
-      "as in render; bad input raises ValueError or TypeError naming the argument before any write.");
+  for (PyMethodDef* def = fast_methods; def->ml_name; ++def) {
+    py::object f = py::reinterpret_steal<py::object>(PyCFunction_NewEx(def, nullptr, m.attr("__name__").ptr()));
+    if (!f) throw py::error_already_set();
+    m.attr(def->ml_name) = f;
+  }
 
   m.def(
       "simd_backend", [] { return std::string(simd_backend_name(simd_backend())); },

@@ -17,5 +17,5 @@ cmake --build build/tests -j "$jobs"
 ctest --test-dir build/tests --output-on-failure -j "$jobs"
 
 echo "== Python tests"
-pip install -q .
+pip install -q . -Ccmake.define.PLANVIEW_WERROR=ON
 python -m pytest tests/python -q

@@ -47,10 +47,10 @@ struct PlanGrid {
     if (height < 1 || width < 1) throw std::invalid_argument("size: height and width must be >= 1");
     if (height > max_pixels_per_channel / width)
       throw std::invalid_argument("size: more than 2^31 - 1 pixels per channel");
-    if (!(std::isfinite(x0) && std::isfinite(x1) && x1 > x0))
-      throw std::invalid_argument("x_range: must be finite with x0 < x1");
-    if (!(std::isfinite(y0) && std::isfinite(y1) && y1 > y0))
-      throw std::invalid_argument("y_range: must be finite with y0 < y1");
+    if (!(std::isfinite(x0) && std::isfinite(x1) && x1 > x0 && std::isfinite(x1 - x0)))
+      throw std::invalid_argument("x_range: must be finite with x0 < x1 and a finite extent x1 - x0");
+    if (!(std::isfinite(y0) && std::isfinite(y1) && y1 > y0 && std::isfinite(y1 - y0)))
+      throw std::invalid_argument("y_range: must be finite with y0 < y1 and a finite extent y1 - y0");
     if (!(pixel_width() > T(0) && pixel_height() > T(0) && std::isfinite(T(1) / pixel_width()) &&
           std::isfinite(T(1) / pixel_height())))
       throw std::invalid_argument("size: pixel size underflows the scalar type");

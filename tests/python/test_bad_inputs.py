@@ -1,8 +1,6 @@
 """Every bad input raises ValueError or TypeError naming the argument, before anything is written.
 
 For pv.render the caller's `out` is filled with a sentinel (7) first and must be unchanged afterwards.
-Tests marked `xfail(strict=True, reason="LIBRARY BUG ...")` expose real library bugs (see their reasons);
-they turn into failures once the bug is fixed, so that the marker gets removed.
 """
 
 from __future__ import annotations
@@ -341,13 +339,6 @@ def test_plan_grid_pixel_size_underflow():
     assert "size" in str(info.value) or "x_range" in str(info.value)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="LIBRARY BUG: a grid whose extent overflows (x1 - x0 = inf, e.g. x_range=(-1e308, 1e308)) is "
-    "accepted with an infinite pixel width; pixel_to_plan then returns inf and render fills pixels whose "
-    "centres are 5e307 m from the box (include/planview/grid.hpp, PlanGrid::validate checks x0, x1 but not "
-    "x1 - x0)",
-)
 @pytest.mark.parametrize("which", ["x_range", "y_range"])
 def test_plan_grid_extent_overflow(which):
     kwargs = {which: (-1e308, 1e308), "size": (2, 2)}
@@ -532,12 +523,6 @@ def test_vectorized_not_numbers(fn, name, value):
     check_rejected(TypeError, name, lambda: fn(value))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="LIBRARY BUG (minor): the vectorized functions turn None into NaN instead of raising TypeError "
-    "(bindings/common.hpp, vectorized(): py::array_t<double, forcecast>::ensure converts None; the array "
-    "functions such as render and box_corners reject None)",
-)
 @pytest.mark.parametrize(
     "fn, name",
     [
