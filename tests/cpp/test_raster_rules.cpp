@@ -258,11 +258,10 @@ TEMPLATE_TEST_CASE("render_boxes zeroes the output and writes 1, true or 1.0", "
   CHECK(std::count(u8.begin(), u8.end(), 0) == 32);
 }
 
-TEMPLATE_TEST_CASE("render_boxes on grids with extremely small pixels (known bug)", "[raster][!shouldfail]", float,
-                   double) {
-  // KNOWN BUG, tagged [!shouldfail] so that it reports without failing the suite; once
-  // fixed, this case fails until the tag is removed. A square box two pixels wide centred on a 4 x 4 grid covers
-  // its central 2 x 2 pixels (centres 1.5 and 2.5 px from the edge, the box's edges at
+TEMPLATE_TEST_CASE("render_boxes on grids with extremely small pixels", "[raster]", float, double) {
+  // Regression: 1 / a overflowed for a subnormal slab coefficient and filled whole
+  // rows. A square box two pixels wide centred on a 4 x 4 grid covers its central
+  // 2 x 2 pixels (centres 1.5 and 2.5 px from the edge, the box's edges at
   // 1 and 3 px), whatever the pixel size. With pixels of 1e-20 m (float) or 1e-300 m
   // (double), a yaw near 0 or pi/2 makes setup_box_spans' a = ux * sx subnormal while
   // above the parallel threshold |b| * 1e-20; 1 / a overflows to infinity, and the

@@ -94,9 +94,14 @@ template <typename T>
 PLANVIEW_NOINLINE BoxSpans<T> setup_box_spans(const Box<T>& box, const GridSetup<T>& g) {
   BoxSpans<T> s;
   s.columns = g.columns;
+  const T hw = box.width / T(2), hl = box.length / T(2);
+  // Before any trigonometry: a box whose bounding circle (radius <= hw + hl) misses
+  // the grid is empty.
+  const T radius = hw + hl;
+  if (!(box.x + radius >= g.x0 && box.x - radius <= g.x1 && box.y + radius >= g.y0 && box.y - radius <= g.y1))
+    return s;
   T sn, cs;
   fast_sincos(box.yaw, sn, cs);
-  const T hw = box.width / T(2), hl = box.length / T(2);
 
   // Conservative row range from the box's extent in Y (one spare row each side).
   const T extent_y = std::abs(sn) * hw + std::abs(cs) * hl;
@@ -122,7 +127,10 @@ PLANVIEW_NOINLINE BoxSpans<T> setup_box_spans(const Box<T>& box, const GridSetup
     const T a = ux[k] * g.sx;
     const T b = -uy[k] * g.sy;
     const T c = ux[k] * cx0 + uy[k] * cy0;
-    if (std::abs(a) <= std::abs(b) * parallel_threshold<T>) {
+    // One division per slab; a subnormal a (pixels of 1e-20 m in float) would
+    // overflow it, and such a slab is as good as parallel to the rows too.
+    const T inv_a = T(1) / a;
+    if (std::abs(a) <= std::abs(b) * parallel_threshold<T> || !std::isfinite(inv_a)) {
       // Parallel to the rows: the slab bounds rows; top (smaller r) edge inclusive.
       s.left[k] = T(-1);
       s.right[k] = s.columns + T(1);
@@ -138,8 +146,8 @@ PLANVIEW_NOINLINE BoxSpans<T> setup_box_spans(const Box<T>& box, const GridSetup
       s.row_end = re;
       continue;
     }
-    // One division per slab; the limits are where the slab value is -half and +half.
-    const T inv_a = T(1) / a;
+    // The limits are where the slab value is -half and +half (an infinite limit,
+    // an edge beyond 3e38 pixels, still clamps correctly in row_span).
     const T lim_neg = (-half[k] - c) * inv_a;
     const T lim_pos = (half[k] - c) * inv_a;
     s.slope[k] = -b * inv_a;
