@@ -26,7 +26,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 import planview as pv
 
 HERE = Path(__file__).resolve().parent

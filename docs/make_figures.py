@@ -45,8 +45,11 @@ def _deg_of_yaw(yaw: float) -> float:
 
 
 def _arrow(ax, p, q, color="k", lw=1.6, style="-|>", ms=12, **kw):
-    ax.add_patch(FancyArrowPatch(p, q, arrowstyle=style, mutation_scale=ms, color=color, lw=lw,
-                                 shrinkA=0, shrinkB=0, **kw))
+    ax.add_patch(
+        FancyArrowPatch(
+            p, q, arrowstyle=style, mutation_scale=ms, color=color, lw=lw, shrinkA=0, shrinkB=0, **kw
+        )
+    )
 
 
 def _yaw_arc(ax, centre, radius, yaw_from, yaw_to, color, label, label_r=1.25, fontsize=10):
@@ -64,16 +67,30 @@ def _yaw_arc(ax, centre, radius, yaw_from, yaw_to, color, label, label_r=1.25, f
     tangent = sgn * np.array([-np.sin(t), np.cos(t)])
     _arrow(ax, tip - 0.01 * tangent, tip, color, lw=1.2, ms=9)
     mid = np.radians(0.5 * (a0 + a1))
-    ax.text(centre[0] + label_r * radius * np.cos(mid), centre[1] + label_r * radius * np.sin(mid), label,
-            color=color, ha="center", va="center", fontsize=fontsize)
+    ax.text(
+        centre[0] + label_r * radius * np.cos(mid),
+        centre[1] + label_r * radius * np.sin(mid),
+        label,
+        color=color,
+        ha="center",
+        va="center",
+        fontsize=fontsize,
+    )
 
 
 def _panel_camera(ax):
     """(a) KITTI's camera frame seen from above and rotation_y."""
     ax.set_title("(a) camera frame (KITTI), seen from above", fontsize=11, loc="left")
     # Camera body and field of view.
-    ax.add_patch(Polygon([[-0.35, -0.25], [0.35, -0.25], [0.35, 0.2], [-0.35, 0.2]], closed=True,
-                         fc="#dddddd", ec="k", lw=1))
+    ax.add_patch(
+        Polygon(
+            [[-0.35, -0.25], [0.35, -0.25], [0.35, 0.2], [-0.35, 0.2]],
+            closed=True,
+            fc="#dddddd",
+            ec="k",
+            lw=1,
+        )
+    )
     for s in (-1, 1):
         ax.plot([0, s * 3.2], [0, 4.6], color=GREY, lw=0.8, ls=":")
     _arrow(ax, (0, 0), (2.2, 0), "k")
@@ -103,12 +120,18 @@ def _panel_camera(ax):
     tip = c + 0.8 * np.array([np.cos(t), np.sin(t)])
     _arrow(ax, tip - 0.01 * np.array([-np.sin(t), np.cos(t)]), tip, PURPLE, lw=1.2, ms=9)
     ax.text(c[0] + 0.95, c[1] + 0.75, f"rotation_y = {np.degrees(ry):.0f}°", color=PURPLE, fontsize=10)
-    ax.text(-3.3, 5.55, "rotation_y and alpha: about y (down), i.e. clockwise\n"
-            "seen from above; 0 heads along +x.\n"
-            "plan yaw = wrap(−rotation_y − π/2)   (here 50°)\n"
-            "local yaw θ_l = wrap(−alpha − π/2)",
-            fontsize=9.5, va="top", ha="left",
-            bbox=dict(fc="white", ec="#bbbbbb", boxstyle="round,pad=0.3"))
+    ax.text(
+        -3.3,
+        5.55,
+        "rotation_y and alpha: about y (down), i.e. clockwise\n"
+        "seen from above; 0 heads along +x.\n"
+        "plan yaw = wrap(−rotation_y − π/2)   (here 50°)\n"
+        "local yaw θ_l = wrap(−alpha − π/2)",
+        fontsize=9.5,
+        va="top",
+        ha="left",
+        bbox=dict(fc="white", ec="#bbbbbb", boxstyle="round,pad=0.3"),
+    )
     ax.set_xlim(-3.4, 3.6)
     ax.set_ylim(-1.2, 5.8)
 
@@ -150,10 +173,15 @@ def _panel_grid(ax):
     ax.add_patch(Rectangle((x0 + c * sx, y1 - (r + 1) * sy), sx, sy, fc="none", ec=BLUE, lw=1.8))
     px, py = grid.pixel_to_plan([r, c])
     ax.plot([px], [py], "o", color=BLUE, ms=3.5)
-    ax.annotate(f"pixel (r, c) = ({r}, {c}), centre\n"
-                "X = x0 + (c + ½)(x1 − x0)/W\nY = y1 − (r + ½)(y1 − y0)/H",
-                (px, py), (x0 + 2.6, y1 + 0.25), fontsize=8.5, color=BLUE, va="bottom",
-                arrowprops=dict(arrowstyle="-", color=BLUE, lw=0.8))
+    ax.annotate(
+        f"pixel (r, c) = ({r}, {c}), centre\nX = x0 + (c + ½)(x1 − x0)/W\nY = y1 − (r + ½)(y1 − y0)/H",
+        (px, py),
+        (x0 + 2.6, y1 + 0.25),
+        fontsize=8.5,
+        color=BLUE,
+        va="bottom",
+        arrowprops=dict(arrowstyle="-", color=BLUE, lw=0.8),
+    )
     # Edge labels.
     ax.text(x0 - 0.1, y1 - 0.5 * sy, "row 0", ha="right", va="center", fontsize=9)
     ax.text(x0 - 0.1, y0 + 0.5 * sy, "row H−1", ha="right", va="center", fontsize=9)
@@ -163,9 +191,15 @@ def _panel_grid(ax):
     ax.text(x0, y0 - 0.55, "X = x0", ha="center", va="top", fontsize=8.5)
     ax.text(x1, y0 - 0.55, "X = x1", ha="center", va="top", fontsize=8.5)
     ax.text(x1 + 0.12, y0, "Y = y0", ha="left", va="center", fontsize=8.5)
-    ax.text(x1 + 0.12, y1 - 0.1, "H × W pixels over\n[x0, x1) × [y0, y1)\n\n"
-            "shaded: pixels whose\ncentre lies in a box\n(top-left rule on\nedges; boxes of a\nclass OR-ed)",
-            fontsize=8.5, va="top", ha="left")
+    ax.text(
+        x1 + 0.12,
+        y1 - 0.1,
+        "H × W pixels over\n[x0, x1) × [y0, y1)\n\n"
+        "shaded: pixels whose\ncentre lies in a box\n(top-left rule on\nedges; boxes of a\nclass OR-ed)",
+        fontsize=8.5,
+        va="top",
+        ha="left",
+    )
     ax.set_xlim(x0 - 1.2, x1 + 2.6)
     ax.set_ylim(y0 - 1.0, y1 + 1.6)
 
@@ -176,8 +210,14 @@ def _panel_box(ax):
     x, y, yaw, length, width = 0.0, 0.0, np.radians(35.0), 4.0, 2.0
     zero = pv.box_corners([x, y, 0.0, length, width])
     ax.add_patch(Polygon(zero, closed=True, fill=False, ec=GREY, lw=1.0, ls="--"))
-    ax.text(zero[0, 0] + 0.1, zero[0, 1] - 0.05, "yaw 0: width along X,\nlength along Y", color=GREY,
-            fontsize=8.5, va="top")
+    ax.text(
+        zero[0, 0] + 0.1,
+        zero[0, 1] - 0.05,
+        "yaw 0: width along X,\nlength along Y",
+        color=GREY,
+        fontsize=8.5,
+        va="top",
+    )
     corners = pv.box_corners([x, y, yaw, length, width])
     ax.add_patch(Polygon(corners, closed=True, fc="#cfe8d4", ec=GREEN, lw=1.6, alpha=0.9))
     ax.plot([x], [y], "k.", ms=6)
@@ -192,20 +232,40 @@ def _panel_box(ax):
     v = _yaw_dir(yaw)  # R(yaw) [0, 1]: along the heading
     off = 0.55 * u
     _arrow(ax, off - length / 2 * v, off + length / 2 * v, "k", lw=0.9, style="<|-|>", ms=8)
-    ax.text(*(off + 0.2 * u - 1.0 * v), "length", rotation=np.degrees(yaw) - 90, fontsize=9, ha="center",
-            va="center")
+    ax.text(
+        *(off + 0.2 * u - 1.0 * v),
+        "length",
+        rotation=np.degrees(yaw) - 90,
+        fontsize=9,
+        ha="center",
+        va="center",
+    )
     off = -1.45 * v
     _arrow(ax, off - width / 2 * u, off + width / 2 * u, "k", lw=0.9, style="<|-|>", ms=8)
     ax.text(*(off + 0.22 * v), "width", rotation=np.degrees(yaw), fontsize=9, ha="center", va="center")
-    names = ["0 front-right\n[x, y] + R(yaw)[+w/2, +l/2]", "1 front-left\n[x, y] + R(yaw)[−w/2, +l/2]",
-             "2 rear-left\n[x, y] + R(yaw)[−w/2, −l/2]", "3 rear-right\n[x, y] + R(yaw)[+w/2, −l/2]"]
-    offsets = [(0.15, 0.1, "left", "bottom"), (-0.15, 0.05, "right", "bottom"), (0.0, -0.15, "center", "top"),
-               (0.15, -0.1, "left", "top")]
+    names = [
+        "0 front-right\n[x, y] + R(yaw)[+w/2, +l/2]",
+        "1 front-left\n[x, y] + R(yaw)[−w/2, +l/2]",
+        "2 rear-left\n[x, y] + R(yaw)[−w/2, −l/2]",
+        "3 rear-right\n[x, y] + R(yaw)[+w/2, −l/2]",
+    ]
+    offsets = [
+        (0.15, 0.1, "left", "bottom"),
+        (-0.15, 0.05, "right", "bottom"),
+        (0.0, -0.15, "center", "top"),
+        (0.15, -0.1, "left", "top"),
+    ]
     for k, (name, (dx, dy, ha, va)) in enumerate(zip(names, offsets)):
         ax.plot(*corners[k], "o", color=GREEN, ms=4)
         ax.text(corners[k, 0] + dx, corners[k, 1] + dy, name, fontsize=8.5, ha=ha, va=va)
-    ax.text(-4.6, -3.9, "R(yaw) = [[cos, −sin], [sin, cos]];  yaw counter-clockwise from +Y\n"
-            "box_corners() returns the corners in this order (counter-clockwise)", fontsize=8.5, va="bottom")
+    ax.text(
+        -4.6,
+        -3.9,
+        "R(yaw) = [[cos, −sin], [sin, cos]];  yaw counter-clockwise from +Y\n"
+        "box_corners() returns the corners in this order (counter-clockwise)",
+        fontsize=8.5,
+        va="bottom",
+    )
     ax.set_xlim(-4.7, 4.7)
     ax.set_ylim(-4.0, 3.7)
 
@@ -219,8 +279,15 @@ def _panel_mono(ax):
     depth = 5.0
     X, Y = depth * x_img / f, depth
     # Camera, optical axis, image plane.
-    ax.add_patch(Polygon([[-0.25, -0.2], [0.25, -0.2], [0.25, 0.12], [-0.25, 0.12]], closed=True,
-                         fc="#dddddd", ec="k", lw=1))
+    ax.add_patch(
+        Polygon(
+            [[-0.25, -0.2], [0.25, -0.2], [0.25, 0.12], [-0.25, 0.12]],
+            closed=True,
+            fc="#dddddd",
+            ec="k",
+            lw=1,
+        )
+    )
     ax.plot([0, 0], [0, 6.6], color=GREY, lw=1, ls="--")
     ax.text(-0.08, 4.4, "optical axis\n(plan +Y,\ncamera z)", color=GREY, fontsize=8.5, ha="right", va="top")
     ax.plot([-2.0, 2.2], [f, f], color="k", lw=2)
@@ -251,11 +318,17 @@ def _panel_mono(ax):
     ax.plot([X, X], [Y, Y + 1.6], color=GREY, lw=0.9, ls="--")
     _yaw_arc(ax, c, 0.9, 0.0, theta, ORANGE, "θ", label_r=1.25, fontsize=11)
     _yaw_arc(ax, c, 1.35, -ray, theta, PURPLE, "θ_l", label_r=1.22, fontsize=11)
-    ax.text(-2.5, 7.25, f"θ = θ_l − atan2(x, f)  (mod 2π)\n"
-            f"here θ_l = {np.degrees(theta_l):.0f}°, atan2(x, f) = {np.degrees(ray):.0f}°, "
-            f"θ = {np.degrees(theta):.0f}°\n"
-            "θ_l: heading relative to the viewing ray\n(KITTI's alpha); θ: relative to +Y (rotation_y)",
-            fontsize=9, va="top", bbox=dict(fc="white", ec="#bbbbbb", boxstyle="round,pad=0.3"))
+    ax.text(
+        -2.5,
+        7.25,
+        f"θ = θ_l − atan2(x, f)  (mod 2π)\n"
+        f"here θ_l = {np.degrees(theta_l):.0f}°, atan2(x, f) = {np.degrees(ray):.0f}°, "
+        f"θ = {np.degrees(theta):.0f}°\n"
+        "θ_l: heading relative to the viewing ray\n(KITTI's alpha); θ: relative to +Y (rotation_y)",
+        fontsize=9,
+        va="top",
+        bbox=dict(fc="white", ec="#bbbbbb", boxstyle="round,pad=0.3"),
+    )
     ax.set_xlim(-2.6, 4.6)
     ax.set_ylim(-0.7, 7.35)
 
@@ -270,8 +343,11 @@ def _save_small_png(fig, path: Path, dpi: int) -> None:
         path.write_bytes(buf.getvalue())
         return
     buf.seek(0)
-    img = Image.open(buf).convert("RGB").quantize(colors=128, method=Image.Quantize.FASTOCTREE,
-                                                  dither=Image.Dither.NONE)
+    img = (
+        Image.open(buf)
+        .convert("RGB")
+        .quantize(colors=128, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
+    )
     img.save(path, optimize=True)
 
 

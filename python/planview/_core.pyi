@@ -288,7 +288,6 @@ def render(
     dtype: npt.DTypeLike | None = None,
     out: npt.NDArray[Any] | None = None,
 ) -> npt.NDArray[Any]: ...
-
 @overload
 def render_batch(
     boxes: _Array,

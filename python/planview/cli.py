@@ -64,9 +64,11 @@ def _demo(args: argparse.Namespace) -> int:
     write_png(args.out, colorize(img))
     counts = {name: int((classes == i).sum()) for i, name in enumerate(DEMO_CLASSES)}
     h, w = grid.size
-    print(f"planview {_core.__version__}: rendered {len(boxes)} boxes "
-          f"({', '.join(f'{n} {k}' for k, n in counts.items())}) into {len(DEMO_CLASSES)} x {h} x {w} "
-          f"over X {grid.x_range}, Y {grid.y_range} m in {elapsed * 1e3:.2f} ms")
+    print(
+        f"planview {_core.__version__}: rendered {len(boxes)} boxes "
+        f"({', '.join(f'{n} {k}' for k, n in counts.items())}) into {len(DEMO_CLASSES)} x {h} x {w} "
+        f"over X {grid.x_range}, Y {grid.y_range} m in {elapsed * 1e3:.2f} ms"
+    )
     for i, name in enumerate(DEMO_CLASSES):
         print(f"  channel {i} {name:<10} {int(img[i].sum()):6d} pixels set")
     print(f"wrote {args.out}")
