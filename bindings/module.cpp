@@ -8,4 +8,5 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = PLANVIEW_VERSION_STRING;
   planview::bindings::bind_geometry(m);
   planview::bindings::bind_raster(m);
+  planview::bindings::bind_metrics(m);
 }
