@@ -330,3 +330,32 @@ def simd_backends() -> list[str]:
 def set_simd_backend(name: str) -> str:
     """Use the named SIMD kernel from now on (all threads) and return the previous one's name; for tests
     and benchmarks. Raises ValueError for an unknown or unsupported name."""
+
+# --- metrics.hpp (planview.metrics) ------------------------------------------
+
+def depth_errors(pred: _Array, gt: _Array) -> dict[str, float]:
+    """Depth errors of Eigen et al. (2014) between predicted and ground-truth depths (arrays of one shape,
+    every value finite and > 0; mask invalid ground truth first): a dict of floats
+      abs_rel = mean |p - g| / g,  sq_rel = mean (p - g)**2 / g,  rmse = sqrt(mean (p - g)**2),
+      rmse_log = sqrt(mean (ln p - ln g)**2),  a1, a2, a3 = the fraction with
+      max(p / g, g / p) < 1.25, 1.25**2, 1.25**3.
+    Raises ValueError or TypeError naming the argument for empty, mismatched, non-numeric, NaN,
+    infinite or non-positive input."""
+
+def orientation_score(pred_yaw: _Array, gt_yaw: _Array) -> float:
+    """KITTI's orientation score of predicted against ground-truth yaws (radians, arrays of one shape):
+    mean (1 + cos(pred_yaw - gt_yaw)) / 2, in [0, 1]. Raises ValueError or TypeError naming the
+    argument for empty, mismatched, non-numeric, NaN or infinite input."""
+
+def dimension_score(pred_lwh: _Array, gt_lwh: _Array) -> float:
+    """Dimension score of predicted against ground-truth box sizes, (N, 3) arrays of (length, width,
+    height) > 0: mean min(V_pred / V_gt, V_gt / V_pred) with V = l * w * h, in (0, 1]. Raises
+    ValueError or TypeError naming the argument for empty, mismatched, non-numeric, NaN, infinite or
+    non-positive input."""
+
+def perplexity(logits: _Array, targets: _Array) -> float:
+    """The paper's off-policy measure: the mean negative log-likelihood, in nats, of targets (N,) integers
+    in [0, K) under softmax(logits) for logits (N, K), computed stably with log-sum-exp. This is the
+    cross-entropy; the textbook perplexity is its exponential, math.exp(perplexity(logits, targets)).
+    Raises ValueError or TypeError naming the argument for empty, mismatched, non-numeric, NaN or
+    infinite logits, non-integer targets or targets outside [0, K)."""
