@@ -6,6 +6,7 @@ object class, as in "Monocular Plan View Networks for Autonomous Driving"
 header-only C++ (include/planview/); this package binds them.
 """
 
+from . import kitti
 from ._core import (
     Camera,
     PlanGrid,
@@ -39,6 +40,7 @@ __all__ = [
     "cmake_dir",
     "compose_yaw",
     "include_dir",
+    "kitti",
     "local_yaw",
     "max_pixels_per_channel",
     "render",
