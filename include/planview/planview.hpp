@@ -6,6 +6,7 @@
 #include "planview/camera.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/box_spans.hpp"
+#include "planview/raster/coverage.hpp"
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/batch.hpp"
 #include "planview/raster/render.hpp"

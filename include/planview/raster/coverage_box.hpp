@@ -1,0 +1,224 @@
+// Exact coverage, stage 1 and 2: a rotated box becomes, row by row, the exact
+// fraction of every pixel's area that it covers.
+//
+// Pixel units: u = (X - x0) / sx, v = (y1 - Y) / sy, so pixel (r, c) is the unit
+// square [c, c + 1] x [r, r + 1]. The box is a quadrilateral in these units. Within
+// row strip [r, r + 1], each of its four edges clipped to the strip is a piece;
+// the area of column c covered by the box is the signed sum over the pieces of
+// the area of the cell [c, c + 1] that lies to the right of the piece,
+//   A(c) = sum_k s_k * h_k * mean_{t in [c + 1 - umax_k, c + 1 - umin_k]} clamp(t, 0, 1),
+// with h_k the piece's height, s_k = +1 for the descending (left) edges and -1
+// for the ascending (right) ones: the font-rs / stb_truetype v2 accumulation,
+// evaluated in closed form per cell (a linear edge is uniform in u). Columns
+// between the left and the right pieces are filled with the row's height without
+// any per-pixel work. Geometry runs in double whatever the box scalar is.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "planview/box.hpp"
+#include "planview/detail/config.hpp"
+#include "planview/detail/sincos.hpp"
+#include "planview/grid.hpp"
+
+namespace planview {
+
+/// How the coverages of the boxes of one class combine in a pixel.
+enum class CoverageCombine {
+  sum,  ///< saturating sum min(1, sum of coverages): exact for boxes that do not overlap
+  max,  ///< the largest coverage of any one box
+};
+
+namespace detail {
+
+/// What the coverage setup needs of a grid, in double, computed once per call.
+struct CoverageGrid {
+  double x0, x1, y0, y1;
+  double sx, sy;         // pixel size in metres
+  double rows, columns;  // H and W as double
+  std::int64_t height, width;
+
+  template <typename T>
+  explicit CoverageGrid(const PlanGrid<T>& g)
+      : x0(double(g.x0)),
+        x1(double(g.x1)),
+        y0(double(g.y0)),
+        y1(double(g.y1)),
+        sx((double(g.x1) - double(g.x0)) / double(g.width)),
+        sy((double(g.y1) - double(g.y0)) / double(g.height)),
+        rows(double(g.height)),
+        columns(double(g.width)),
+        height(g.height),
+        width(g.width) {}
+};
+
+/// A box in pixel units: its corners, their bounds and the rows it touches.
+struct CoverageQuad {
+  double u[4] = {0, 0, 0, 0}, v[4] = {0, 0, 0, 0};  // corners FR, FL, RL, RR
+  double umin = 0, umax = 0;
+  std::int64_t row_begin = 0, row_end = 0;  // row_end <= row_begin: nothing to draw
+
+  bool empty() const { return row_end <= row_begin; }
+};
+
+/// floor(x) for finite 0 <= x < 2^62 without a libm call.
+PLANVIEW_ALWAYS_INLINE std::int64_t floor_nonnegative(double x) { return static_cast<std::int64_t>(x); }
+/// ceil(x) for finite 0 <= x < 2^62 without a libm call.
+PLANVIEW_ALWAYS_INLINE std::int64_t ceil_nonnegative_d(double x) {
+  const std::int64_t t = static_cast<std::int64_t>(x);
+  return t + (double(t) < x ? 1 : 0);
+}
+
+/// Sets up box (x, y, yaw, length, width) for coverage on grid g. A box wholly
+/// outside the grid (or touching it only along a line) comes back empty, in O(1)
+/// and before any trigonometry when its bounding circle misses the grid.
+template <typename T>
+CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
+  CoverageQuad q;
+  const double x = double(box.x), y = double(box.y);
+  const double hw = double(box.width) / 2, hl = double(box.length) / 2;
+  const double radius = hw + hl;
+  if (!(x + radius > g.x0 && x - radius < g.x1 && y + radius > g.y0 && y - radius < g.y1)) return q;
+  double sn, cs;
+  fast_sincos(double(box.yaw), sn, cs);
+  // Corners relative to the centre first: no cancellation for small boxes far from the origin.
+  const double uc = (x - g.x0) / g.sx, vc = (g.y1 - y) / g.sy;
+  const double a[4] = {hw, -hw, -hw, hw}, b[4] = {hl, hl, -hl, -hl};
+  double vmin = 0, vmax = 0;
+  for (int k = 0; k < 4; ++k) {
+    q.u[k] = uc + (cs * a[k] - sn * b[k]) / g.sx;
+    q.v[k] = vc - (sn * a[k] + cs * b[k]) / g.sy;
+    if (k == 0) {
+      q.umin = q.umax = q.u[0];
+      vmin = vmax = q.v[0];
+    } else {
+      q.umin = std::min(q.umin, q.u[k]);
+      q.umax = std::max(q.umax, q.u[k]);
+      vmin = std::min(vmin, q.v[k]);
+      vmax = std::max(vmax, q.v[k]);
+    }
+  }
+  if (!(q.umax > 0 && q.umin < g.columns && vmax > 0 && vmin < g.rows)) return q;  // outside, or NaN
+  q.row_begin = vmin > 0 ? floor_nonnegative(vmin) : 0;
+  q.row_end = ceil_nonnegative_d(vmax < g.rows ? vmax : g.rows);
+  return q;
+}
+
+/// The mean of clamp(t, 0, 1) over t in [b, a], a >= b (clamp(a, 0, 1) when a == b),
+/// in a form without cancellation: every division is by a - b >= the numerator's scale.
+PLANVIEW_ALWAYS_INLINE double mean_clamp01(double a, double b) {
+  if (a <= 0) return 0;
+  if (b >= 1) return 1;
+  if (b >= 0) {
+    if (a <= 1) return 0.5 * (a + b);
+    const double r = 1 - b;
+    return 1 - r * r / (2 * (a - b));  // a > 1 > b: a - b > 0
+  }
+  if (a <= 1) return a * a / (2 * (a - b));  // b < 0 < a
+  return (a - 0.5) / (a - b);
+}
+
+/// One edge of the box clipped to a row strip.
+struct CoveragePiece {
+  double h;           // signed height: + for a left (descending) edge, - for a right one
+  double umin, umax;  // its column extent in pixel units
+};
+
+/// The combining writes: dst = min(1, dst + a) or max(dst, a), for a in [0, 1].
+struct CombineSum {
+  template <typename Acc>
+  PLANVIEW_ALWAYS_INLINE void operator()(Acc& dst, double a) const {
+    const Acc s = Acc(dst + Acc(a));
+    dst = s < Acc(1) ? s : Acc(1);
+  }
+};
+struct CombineMax {
+  template <typename Acc>
+  PLANVIEW_ALWAYS_INLINE void operator()(Acc& dst, double a) const {
+    const Acc v = Acc(a);
+    dst = v > dst ? v : dst;
+  }
+};
+
+/// Draws the exact coverage of quad q into the pixels (r, c) with r in [r_begin,
+/// r_end), c in [c_begin, c_end), combining with op; pixel (r, c) is
+/// base[(r - r_origin) * stride + (c - c_origin)]. Touches only pixels that the box
+/// covers in part or whole (plus, on its outline, some pixels it covers by 0).
+template <typename Acc, typename Op>
+void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
+                        std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
+                        std::int64_t c_origin, Op op) {
+  r_begin = std::max(r_begin, q.row_begin);
+  r_end = std::min(r_end, q.row_end);
+  if (r_begin >= r_end || c_begin >= c_end) return;
+  if (!(q.umax > double(c_begin) && q.umin < double(c_end))) return;
+  const double cb = double(c_begin), ce = double(c_end);
+  // Per edge k (corner k to k + 1): du/dv, with a horizontal edge skipped below.
+  double slope[4];
+  for (int k = 0; k < 4; ++k) {
+    const int n = (k + 1) & 3;
+    const double dv = q.v[n] - q.v[k];
+    slope[k] = dv != 0 ? (q.u[n] - q.u[k]) / dv : 0;
+  }
+  for (std::int64_t r = r_begin; r < r_end; ++r) {
+    const double top = double(r), bottom = top + 1;
+    CoveragePiece p[4];
+    int np = 0;
+    double height = 0;  // the row's covered height: the sum of the left pieces' heights
+    std::int64_t cmin = c_end, cmax = c_begin;
+    std::int64_t full_begin = c_begin, full_end = c_end;  // columns wholly between left and right pieces
+    for (int k = 0; k < 4; ++k) {
+      const int n = (k + 1) & 3;
+      const double vk = q.v[k], vn = q.v[n];
+      if (vk == vn) continue;
+      const bool down = vn > vk;  // corners run clockwise in (u, v): descending edges are left edges
+      const double v_lo = down ? vk : vn, v_hi = down ? vn : vk;
+      const double lo = v_lo > top ? v_lo : top, hi = v_hi < bottom ? v_hi : bottom;
+      if (!(hi > lo)) continue;
+      const double u_lo = lo == v_lo ? (down ? q.u[k] : q.u[n]) : q.u[k] + (lo - vk) * slope[k];
+      const double u_hi = hi == v_hi ? (down ? q.u[n] : q.u[k]) : q.u[k] + (hi - vk) * slope[k];
+      CoveragePiece& piece = p[np++];
+      piece.h = down ? hi - lo : lo - hi;
+      piece.umin = u_lo < u_hi ? u_lo : u_hi;
+      piece.umax = u_lo < u_hi ? u_hi : u_lo;
+      // Its partial columns [c0, c1), clamped to [c_begin, c_end]: left of c0 it
+      // contributes 0, from c1 on its whole height.
+      const double lo_u = piece.umin > cb ? (piece.umin < ce ? piece.umin : ce) : cb;
+      const double hi_u = piece.umax > cb ? (piece.umax < ce ? piece.umax : ce) : cb;
+      const std::int64_t c0 = floor_nonnegative(lo_u), c1 = ceil_nonnegative_d(hi_u);
+      cmin = std::min(cmin, c0);
+      cmax = std::max(cmax, c1);
+      if (down) {
+        height += piece.h;
+        full_begin = std::max(full_begin, c1);
+      } else {
+        full_end = std::min(full_end, c0);
+      }
+    }
+    if (np == 0 || cmin >= cmax) continue;
+    Acc* row = base + (r - r_origin) * stride - c_origin;
+    auto partial = [&](std::int64_t from, std::int64_t to) {
+      for (std::int64_t c = from; c < to; ++c) {
+        const double right = double(c) + 1;
+        double a = 0;
+        for (int i = 0; i < np; ++i) a += p[i].h * mean_clamp01(right - p[i].umin, right - p[i].umax);
+        if (a > 0) op(row[c], a < 1 ? a : 1.0);
+      }
+    };
+    const std::int64_t ib = std::min(std::max(full_begin, cmin), cmax);
+    const std::int64_t ie = std::min(std::max(full_end, ib), cmax);
+    if (ie > ib) {
+      partial(cmin, ib);
+      const double h = height < 1 ? height : 1.0;
+      for (std::int64_t c = ib; c < ie; ++c) op(row[c], h);
+      partial(ie, cmax);
+    } else {
+      partial(cmin, cmax);
+    }
+  }
+}
+
+}  // namespace detail
+}  // namespace planview
