@@ -288,6 +288,15 @@ def batch_table(rounds: int, inner: int) -> tuple[str, dict]:
         ),
     }
 
+    empty = np.zeros((0, 5))
+    no_ids = np.zeros(0, np.int64)
+    methods["zeroing only, threads=1 (render_batch, no boxes)"] = lambda: pv.render_batch(
+        empty, no_ids, no_ids, 64, grid, 2, out=out, threads=1
+    )
+    methods[f"zeroing only, threads={cores} (render_batch, no boxes)"] = lambda: pv.render_batch(
+        empty, no_ids, no_ids, 64, grid, 2, out=out, threads=0
+    )
+
     def per_frame_loop():
         for f in range(64):
             pv.render(frames[f][0], frames[f][1], grid, 2, out=out[f])
@@ -305,7 +314,12 @@ def batch_table(rounds: int, inner: int) -> tuple[str, dict]:
     for name, t in sorted(times.items(), key=lambda kv: kv[1]):
         text.append(f"| {name} | {t * 1e6:.0f} | {t * 1e6 / 64:.1f} | {t / one:.2f} |")
     text.append("")
-    text.append(f"Speed-up of all {cores} cores over one thread: **{one / allc:.2f}×**.")
+    z1 = times["zeroing only, threads=1 (render_batch, no boxes)"]
+    zn = times[f"zeroing only, threads={cores} (render_batch, no boxes)"]
+    text.append(
+        f"Speed-up of all {cores} cores over one thread: **{one / allc:.2f}×** "
+        f"(zeroing alone, the memory-bandwidth bound: {z1 / zn:.2f}×)."
+    )
     return "\n".join(text) + "\n", {"speedup": one / allc}
 
 
@@ -340,6 +354,9 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="smoke run: few repetitions, no files unless --out")
     ap.add_argument("--rounds", type=int, default=None)
     ap.add_argument("--out", type=Path, default=None, help="Markdown output (default benchmarks/results.md)")
+    ap.add_argument(
+        "--scenes", default="paper,paper-f32,dense,large,batch", help="comma-separated subset of the scenes"
+    )
     args = ap.parse_args(argv)
     rounds = args.rounds or (3 if args.quick else 41)
     out_md = args.out or (None if args.quick else HERE / "results.md")
@@ -351,13 +368,16 @@ def main(argv=None) -> int:
         "",
     ]
     sections, chart_data = [], {}
+    wanted = set(args.scenes.split(","))
     configs = [
-        ("paper, uint8", "paper", np.uint8, 20, True),
-        ("paper, float32", "paper", np.float32, 20, True),
-        ("dense: 1024², 4 classes, 200 boxes, uint8", "dense", np.uint8, 5, True),
-        ("large: 4096², 64 boxes of 1% each, uint8", "large", np.uint8, 1, False),
+        ("paper", "paper, uint8", "paper", np.uint8, 20, True),
+        ("paper-f32", "paper, float32", "paper", np.float32, 20, True),
+        ("dense", "dense: 1024², 4 classes, 200 boxes, uint8", "dense", np.uint8, 5, True),
+        ("large", "large: 4096², 64 boxes of 1% each, uint8", "large", np.uint8, 1, False),
     ]
-    for title, name, dtype, inner, peers in configs:
+    for key, title, name, dtype, inner, peers in configs:
+        if key not in wanted:
+            continue
         boxes, classes, grid, num_classes = scene(name)
         methods, out = make_methods(boxes, classes, grid, num_classes, dtype, peers=peers or not args.quick)
         if name == "large" and not args.quick:
@@ -370,13 +390,15 @@ def main(argv=None) -> int:
         sections.append(table(title, times, out.nbytes, agree))
         chart_data[title] = times
         print(sections[-1], flush=True)
-    text, batch = batch_table(rounds if not args.quick else 2, 1)
-    sections.append(text)
-    print(text, flush=True)
+    if "batch" in wanted:
+        text, _ = batch_table(rounds if not args.quick else 2, 1)
+        sections.append(text)
+        print(text, flush=True)
     pv.set_simd_backend(pv.simd_backends()[-1])
     if out_md is not None:
         out_md.write_text("\n".join(header) + "\n" + "\n".join(sections))
-        chart(chart_data, out_md.with_suffix(".png"))
+        if chart_data:
+            chart(chart_data, out_md.with_suffix(".png"))
         print(f"wrote {out_md} and {out_md.with_suffix('.png')}")
     return 0
 

@@ -352,8 +352,9 @@ void bind_raster(py::module_& m) {
 
   m.def(
       "simd_backend", [] { return std::string(simd_backend_name(simd_backend())); },
-      "The SIMD kernel in use: 'scalar', 'sse2', 'avx2' or 'avx512'. The best this CPU supports unless\n"
-      "PLANVIEW_ISA (read at import) or set_simd_backend chose a lower one. All give identical images.");
+      "The SIMD kernel in use: 'scalar', 'sse2', 'avx2' or 'avx512'. By default the fastest this CPU\n"
+      "supports (AVX2 is preferred to AVX-512, which measured slower), unless PLANVIEW_ISA (read at\n"
+      "import) or set_simd_backend chose another. All give identical images.");
   m.def(
       "simd_backends",
       [] {

@@ -28,8 +28,8 @@ target_link_libraries(planview_tests PRIVATE planview_catch_main planview::planv
 planview_warnings(planview_tests)
 catch_discover_tests(planview_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
 # The PLANVIEW_ISA environment variable, read once per process.
-foreach(_pv_isa scalar sse2 bogus)
-  add_test(NAME "cpp/PLANVIEW_ISA=${_pv_isa}" COMMAND planview_tests "PLANVIEW_ISA lowers the default backend")
+foreach(_pv_isa scalar sse2 avx2 avx512 bogus)
+  add_test(NAME "cpp/PLANVIEW_ISA=${_pv_isa}" COMMAND planview_tests "PLANVIEW_ISA selects the backend")
   set_tests_properties("cpp/PLANVIEW_ISA=${_pv_isa}" PROPERTIES ENVIRONMENT "PLANVIEW_ISA=${_pv_isa}" LABELS cpp)
 endforeach()
 

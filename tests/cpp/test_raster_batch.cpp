@@ -125,14 +125,21 @@ TEST_CASE("SIMD backend names, support and selection", "[raster][simd]") {
   CHECK(planview::simd_backend() == before);
 }
 
-TEST_CASE("PLANVIEW_ISA lowers the default backend", "[raster][simd][env]") {
-  // ctest also runs this case with PLANVIEW_ISA set (see CMakeLists.txt).
+TEST_CASE("PLANVIEW_ISA selects the backend", "[raster][simd][env]") {
+  // ctest also runs this case with PLANVIEW_ISA set (see CMakeLists.txt). Without it
+  // the default is the best supported backend, except that AVX2 is preferred to
+  // AVX-512; a supported name selects that backend; unknown or unsupported names are
+  // ignored.
   const char* env = std::getenv("PLANVIEW_ISA");
-  planview::SimdBackend want = planview::best_simd_backend();
-  if (env && std::string(env) == "scalar") want = planview::SimdBackend::scalar;
-  if (env && std::string(env) == "sse2" && int(want) > 1) want = planview::SimdBackend::sse2;
-  if (env && std::string(env) == "avx2" && int(want) > 2) want = planview::SimdBackend::avx2;
-  // Unknown names and higher ones are ignored.
+  const planview::SimdBackend best = planview::best_simd_backend();
+  planview::SimdBackend want = best == planview::SimdBackend::avx512 ? planview::SimdBackend::avx2 : best;
+  CHECK(planview::default_simd_backend() == want);
+  const std::pair<const char*, planview::SimdBackend> names[] = {{"scalar", planview::SimdBackend::scalar},
+                                                                 {"sse2", planview::SimdBackend::sse2},
+                                                                 {"avx2", planview::SimdBackend::avx2},
+                                                                 {"avx512", planview::SimdBackend::avx512}};
+  for (const auto& [name, backend] : names)
+    if (env && std::string(env) == name && int(backend) <= int(best)) want = backend;
   INFO("PLANVIEW_ISA=" << (env ? env : "(unset)"));
   CHECK(planview::simd_backend() == want);
 }

@@ -1,6 +1,6 @@
 // Run-time choice of the SIMD kernel, in the simdjson style: the best kernel the
-// CPU supports, chosen once by CPUID; the environment variable PLANVIEW_ISA
-// (scalar, sse2, avx2, avx512) forces a lower one; set_simd_backend overrides it
+// CPU supports (default_simd_backend), chosen once by CPUID; the environment
+// variable PLANVIEW_ISA (scalar, sse2, avx2, avx512) selects another supported one; set_simd_backend overrides it
 // for tests and benchmarks. The scalar kernel is always present. A build that
 // defines __AVX2__ (or __AVX512F__) compiles those kernels in statically and
 // takes them without CPUID.
@@ -15,6 +15,7 @@
 
 #include "planview/detail/config.hpp"
 #include "planview/raster/kernels/scalar.hpp"
+#include "planview/raster/kernels/setup_avx2.hpp"
 #include "planview/raster/kernels/x86.hpp"
 
 namespace planview {
@@ -59,6 +60,16 @@ inline SimdBackend best_simd_backend() {
 #endif
 }
 
+/// The backend used unless PLANVIEW_ISA or set_simd_backend choose another: the
+/// best supported, except that AVX2 is preferred over AVX-512 where both exist.
+/// Measured on the paper scene (BENCHMARKS.md), the AVX-512 kernel was 5-10%
+/// slower than the AVX2 one (512-bit stores lower the clock, and eight-row steps
+/// waste lanes on short boxes); it stays available and tested.
+inline SimdBackend default_simd_backend() {
+  const SimdBackend best = best_simd_backend();
+  return best == SimdBackend::avx512 ? SimdBackend::avx2 : best;
+}
+
 /// Every backend usable here, lowest first.
 inline std::vector<SimdBackend> supported_simd_backends() {
   std::vector<SimdBackend> all;
@@ -68,19 +79,20 @@ inline std::vector<SimdBackend> supported_simd_backends() {
 
 namespace detail {
 
-/// The chosen backend: the best one, lowered by PLANVIEW_ISA when that names a lower one
-/// (an unknown or higher name is ignored here; bindings may reject it).
+/// The chosen backend: default_simd_backend(), or the one PLANVIEW_ISA names if this
+/// CPU supports it (an unknown or unsupported name is ignored here; the Python
+/// module refuses it at import).
 inline std::atomic<int>& simd_backend_state() {
   static std::atomic<int> state{[] {
-    int best = int(best_simd_backend());
+    int chosen = int(default_simd_backend());
     if (const char* env = std::getenv("PLANVIEW_ISA")) {
       try {
         const int wanted = int(parse_simd_backend(env));
-        if (wanted < best) best = wanted;
+        if (wanted <= int(best_simd_backend())) chosen = wanted;
       } catch (const std::invalid_argument&) {
       }
     }
-    return best;
+    return chosen;
   }()};
   return state;
 }
@@ -123,6 +135,26 @@ FillBoxKernel<double, Out> fill_box_kernel(SimdBackend backend, const double*) {
 template <typename Out, typename T>
 FillBoxKernel<T, Out> fill_box_kernel(SimdBackend, const T*) {
   return &scalar::fill_box<T, Out>;
+}
+
+/// Stage 1 for many boxes: order[0, n) (or 0..n when null) of boxes_n5 into out[0, n).
+template <typename T>
+using SetupKernel = void (*)(const T* boxes_n5, const std::size_t* order, std::size_t n, const GridSetup<T>& g,
+                             BoxSpans<T>* out);
+
+/// The chosen backend's stage 1 for double boxes (AVX-512 CPUs run the AVX2 setup).
+inline SetupKernel<double> setup_kernel(SimdBackend backend, const double*) {
+#if PLANVIEW_X86_SIMD
+  if (backend == SimdBackend::avx2 || backend == SimdBackend::avx512) return &avx2::setup_boxes;
+#endif
+  (void)backend;
+  return &scalar::setup_boxes<double>;
+}
+
+/// Other scalar types have the scalar stage 1 only.
+template <typename T>
+SetupKernel<T> setup_kernel(SimdBackend, const T*) {
+  return &scalar::setup_boxes<T>;
 }
 
 }  // namespace detail

@@ -96,18 +96,16 @@ void render_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, 
     return Box<T>{b[0], b[1], b[2], b[3], b[4]};
   };
 
-  // Stage 1 for the first chunk; keys sort by (channel, first row, slot).
+  // Stage 1 for the first chunk; keys sort by (channel, first row, slot) and skip empty boxes.
   BoxSpans<T> spans[fused_chunk];
   std::uint64_t keys[fused_chunk];
   const std::size_t head = n < fused_chunk ? n : fused_chunk;
+  setup_kernel(backend, boxes_n5)(boxes_n5, order, head, g, spans);
   std::size_t m = 0;
   for (std::size_t k = 0; k < head; ++k) {
+    if (spans[k].empty()) continue;
     const std::size_t i = order ? order[k] : k;
-    const BoxSpans<T> s = setup_box_spans(box_at(i), g);
-    if (s.empty()) continue;
-    spans[m] = s;
-    keys[m] = (std::uint64_t(classes[i]) << 40) | (std::uint64_t(s.row_begin) << 9) | m;
-    ++m;
+    keys[m++] = (std::uint64_t(classes[i]) << 40) | (std::uint64_t(spans[k].row_begin) << 9) | k;  // row < 2^31
   }
   std::sort(keys, keys + m);
 
