@@ -9,4 +9,5 @@ PYBIND11_MODULE(_core, m) {
   planview::bindings::bind_geometry(m);
   planview::bindings::bind_raster(m);
   planview::bindings::bind_metrics(m);
+  planview::bindings::bind_front_depth(m);
 }

@@ -9,5 +9,6 @@
 #include "planview/raster/coverage.hpp"
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/batch.hpp"
+#include "planview/raster/front_depth.hpp"
 #include "planview/raster/render.hpp"
 #include "planview/version.hpp"

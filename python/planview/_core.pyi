@@ -360,3 +360,24 @@ def perplexity(logits: _Array, targets: _Array) -> float:
     cross-entropy; the textbook perplexity is its exponential, math.exp(perplexity(logits, targets)).
     Raises ValueError or TypeError naming the argument for empty, mismatched, non-numeric, NaN or
     infinite logits, non-integer targets or targets outside [0, K)."""
+
+# --- raster/front_depth.hpp ---------------------------------------------------
+
+def render_front_depth(
+    boxes2d: _Array,
+    depths: _Array,
+    size: tuple[SupportsIndex, SupportsIndex],
+    background: _Float = 0.0,
+    out: npt.NDArray[np.float32] | None = None,
+) -> npt.NDArray[np.float32]:
+    """The front-view object depth map (the paper's FVD baseline) as an (H, W) float32 array.
+
+    boxes2d: (N, 4) image boxes (u0, v0, u1, v1) in pixels, u the column and v the row, no NaN
+    (infinities are clipped). depths: (N,) finite depths > 0. size: (H, W).
+    background: the value of pixels no box covers. out: optional C-contiguous writable float32
+    array of shape (H, W) to render into; it is returned.
+
+    Box i covers the pixels whose centre (c + 0.5, r + 0.5) lies in [u0, u1) x [v0, v1), clipped to
+    the image; a box with u1 <= u0 or v1 <= v0 covers nothing. Where boxes overlap the smallest
+    depth wins. The GIL is released while rendering. Bad input raises ValueError or TypeError
+    naming the argument before anything is written."""

@@ -22,6 +22,7 @@ add_executable(planview_tests
                test_raster_rules.cpp
                test_raster_errors.cpp
                test_raster_batch.cpp
+               test_front_depth.cpp
                test_metrics.cpp
                test_coverage.cpp)
 target_link_libraries(planview_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
