@@ -29,6 +29,7 @@ from ._core import (
     yaw_to_kitti,
 )
 from ._paths import cmake_dir, include_dir
+from .pictures import colorize, save_png, side_by_side
 
 __all__ = [
     "Camera",
@@ -39,6 +40,7 @@ __all__ = [
     "box_corners",
     "boxes_from_detections",
     "cmake_dir",
+    "colorize",
     "compose_yaw",
     "include_dir",
     "kitti",
@@ -47,7 +49,9 @@ __all__ = [
     "render",
     "render_batch",
     "render_front_depth",
+    "save_png",
     "set_simd_backend",
+    "side_by_side",
     "simd_backend",
     "simd_backends",
     "wrap_angle",
