@@ -1,14 +1,20 @@
-"""The ``planview`` command line: ``planview demo --out plan.png``, ``--cmakedir``, ``--includedir``."""
+"""The ``planview`` command line: ``planview demo --out plan.png``, ``planview render LABEL.txt`` or
+``planview render LABEL_DIR --out OUT_DIR`` (KITTI label_2 files to plan-view PNGs), ``--cmakedir``,
+``--includedir``."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from . import _core
+from . import _core, kitti, pictures
 from ._paths import cmake_dir, include_dir
 from ._png import write_png
 
@@ -48,11 +54,8 @@ def demo_scene() -> tuple[np.ndarray, np.ndarray]:
 
 def colorize(img: np.ndarray, colours: np.ndarray = DEMO_COLOURS) -> np.ndarray:
     """(C, H, W) channels to an (H, W, 3) uint8 picture: class c painted colours[c] on a dark ground,
-    later channels on top."""
-    rgb = np.full(img.shape[1:] + (3,), 24, np.uint8)
-    for c in range(img.shape[0]):
-        rgb[img[c] > 0] = colours[c % len(colours)]
-    return rgb
+    later channels on top (planview.pictures.colorize)."""
+    return pictures.colorize(img, colours)
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -75,6 +78,171 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- planview render ----------------------------------------------------------------------------
+
+#: The channels of ``planview render``: KITTI's classes through kitti.DEFAULT_CLASS_MAP, and the ego.
+RENDER_CLASSES = ("vehicle", "pedestrian", "ego")
+#: The ego's own box (x, y, yaw, length, width), drawn into the last channel as in the demo.
+EGO_BOX = (0.0, 2.25, 0.0, 4.5, 1.9)
+
+
+class _RenderError(Exception):
+    """A problem with one input or output file; the message names it (and the line)."""
+
+
+@dataclass
+class _Frame:
+    label: Path
+    out: Path
+    boxes: np.ndarray | None = None
+    classes: np.ndarray | None = None
+
+
+def _calib_for(label: Path, calib: Path | None) -> Path | None:
+    """The calib file of a label file: --calib itself, --calib/<name> for a directory, or KITTI's layout
+    (<label>/../../calib/<name>) when that exists."""
+    if calib is not None:
+        return calib / label.name if calib.is_dir() else calib
+    sibling = label.parent.parent / "calib" / label.name
+    return sibling if sibling.is_file() else None
+
+
+def _load(frame: _Frame, calib: Path | None, method: str) -> _Frame:
+    """Reads and converts one frame; _RenderError names the file (and line) of any problem."""
+    calib_path = _calib_for(frame.label, calib)
+    try:
+        labels = kitti.read_labels(frame.label)
+        camera = None
+        if method == "monocular":
+            if calib_path is None:
+                raise _RenderError(f"{frame.label}: the monocular method needs a calib file (--calib)")
+            camera = kitti.read_calib(calib_path).camera
+        boxes, classes, _ = kitti.to_boxes(labels, camera, method)
+    except OSError as e:
+        raise _RenderError(f"{e.filename or frame.label}: cannot read: {e.strerror or e}") from None
+    except ValueError as e:
+        msg = str(e)  # read_labels and read_calib start with "<file>:<line>: "; to_boxes names the line
+        if not msg.startswith((str(frame.label), str(calib_path))):
+            msg = f"{frame.label}: {msg}"
+        raise _RenderError(msg) from None
+    ego = len(RENDER_CLASSES) - 1
+    frame.boxes = np.concatenate([boxes, [EGO_BOX]])
+    frame.classes = np.concatenate([classes, [ego]]).astype(np.int32)
+    return frame
+
+
+def _draw(frame: _Frame, grid: _core.PlanGrid) -> _Frame:
+    img = _core.render(frame.boxes, frame.classes, grid, len(RENDER_CLASSES))
+    try:
+        pictures.save_png(frame.out, pictures.colorize(img))
+    except OSError as e:
+        raise _RenderError(f"{frame.out}: cannot write: {e.strerror or e}") from None
+    return frame
+
+
+class _Progress:
+    """tqdm when it is installed, else a plain "k/n" line on stderr about every 5 %."""
+
+    def __init__(self, total: int, desc: str):
+        self.total, self.done, self.desc = total, 0, desc
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            self.bar = None
+        else:
+            self.bar = tqdm(total=total, desc=desc, unit="frame", file=sys.stderr)
+
+    def update(self) -> None:
+        self.done += 1
+        if self.bar is not None:
+            self.bar.update(1)
+        elif self.done == self.total or self.done % max(1, self.total // 20) == 0:
+            print(f"{self.desc}: {self.done}/{self.total} frames", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _run_parallel(fn, items, jobs: int, progress: _Progress | None):
+    """fn over items on a thread pool (the renderer releases the GIL); returns (results, error messages),
+    results in input order with None where fn failed."""
+    results, errors = [None] * len(items), []
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(fn, it) for it in items]
+        for k, fut in enumerate(futures):
+            try:
+                results[k] = fut.result()
+            except _RenderError as e:
+                errors.append(str(e))
+            if progress is not None:
+                progress.update()
+    return results, errors
+
+
+def _render(args: argparse.Namespace) -> int:
+    src = Path(args.path)
+    calib = Path(args.calib) if args.calib else None
+    if calib is not None and not calib.exists():
+        print(f"planview render: {calib}: no such calib file or directory", file=sys.stderr)
+        return 1
+    if src.is_dir():
+        if args.out is None:
+            print("planview render: a directory of labels needs --out OUT_DIR", file=sys.stderr)
+            return 2
+        out_dir = Path(args.out)
+        labels = sorted(p for p in src.glob("*.txt") if p.is_file())
+        if not labels:
+            print(f"planview render: {src}: no *.txt label files", file=sys.stderr)
+            return 1
+        frames = [_Frame(p, out_dir / (p.stem + ".png")) for p in labels]
+    else:
+        out_dir = None
+        frames = [_Frame(src, Path(args.out or "plan.png"))]
+    jobs = args.jobs or min(32, os.cpu_count() or 1)
+    t0 = time.perf_counter()
+    # Read every frame first: a malformed file stops the run before any PNG is written.
+    loaded, errors = _run_parallel(lambda f: _load(f, calib, args.method), frames, jobs, None)
+    if errors:
+        for msg in errors:
+            print(f"planview render: {msg}", file=sys.stderr)
+        print(
+            f"planview render: {len(errors)} of {len(frames)} files failed; nothing written", file=sys.stderr
+        )
+        return 1
+    if out_dir is not None:
+        try:
+            out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            print(f"planview render: {out_dir}: cannot create: {e.strerror or e}", file=sys.stderr)
+            return 1
+    grid = _core.PlanGrid()
+    progress = _Progress(len(frames), "planview render") if out_dir is not None else None
+    try:
+        _, errors = _run_parallel(lambda f: _draw(f, grid), loaded, jobs, progress)
+    finally:
+        if progress is not None:
+            progress.close()
+    elapsed = time.perf_counter() - t0
+    for msg in errors:
+        print(f"planview render: {msg}", file=sys.stderr)
+    counts = {name: 0 for name in RENDER_CLASSES[:-1]}
+    for f in loaded:
+        for i, name in enumerate(RENDER_CLASSES[:-1]):
+            counts[name] += int((f.classes == i).sum())
+    written = len(frames) - len(errors)
+    per_class = ", ".join(f"{n} {k}" for k, n in counts.items())
+    print(
+        f"planview {_core.__version__}: {written} frame{'' if written == 1 else 's'}, "
+        f"{sum(counts.values())} objects ({per_class}) "
+        f"by the {args.method} method in {elapsed:.2f} s"
+    )
+    if errors:
+        return 1
+    print(f"wrote {out_dir if out_dir is not None else frames[0].out}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``planview`` and ``python -m planview``."""
     parser = argparse.ArgumentParser(prog="planview", description="Monocular plan views.")
@@ -84,6 +252,31 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command")
     demo = sub.add_parser("demo", help="render a built-in street scene to a PNG")
     demo.add_argument("--out", default="plan.png", help="output PNG path (default plan.png)")
+    render = sub.add_parser(
+        "render",
+        help="render KITTI label_2 files to plan-view PNGs",
+        description="Render a KITTI label_2 file (or every *.txt in a directory, in parallel) to "
+        "plan-view PNGs: vehicles green, pedestrians blue, the ego red, on the paper's 512 x 512 grid "
+        "over 64 m x 64 m.",
+    )
+    render.add_argument("path", help="a label file, or a directory of them")
+    render.add_argument(
+        "--calib",
+        help="calib file, or a directory of calib files named like the labels (default: KITTI's layout, "
+        "LABEL/../../calib/NAME, when it exists); needed by --method monocular",
+    )
+    render.add_argument(
+        "--method",
+        choices=("3d", "monocular"),
+        default="3d",
+        help="3d: from the 3D labels; monocular: the paper's path from the 2D box, depth and alpha",
+    )
+    render.add_argument(
+        "--out", help="output PNG (default plan.png), or the output directory for a directory"
+    )
+    render.add_argument(
+        "--jobs", type=int, default=0, help="worker threads (default: the CPU count, at most 32)"
+    )
     args = parser.parse_args(argv)
     if args.cmakedir:
         print(cmake_dir())
@@ -97,5 +290,7 @@ def main(argv: list[str] | None = None) -> int:
         except OSError as e:
             print(f"planview demo: cannot write {args.out}: {e}", file=sys.stderr)
             return 1
+    if args.command == "render":
+        return _render(args)
     parser.print_help()
     return 2
