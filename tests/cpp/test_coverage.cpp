@@ -192,7 +192,7 @@ TEMPLATE_TEST_CASE("render_coverage to uint8 is round(255 * coverage)", "[covera
   CHECK(nonzero > compared / 50);
 }
 
-TEST_CASE("render_coverage to uint8 beyond the cached chunk and across column tiles", "[coverage]") {
+TEST_CASE("render_coverage with many overlapping boxes, beyond the cached chunk and across tiles", "[coverage]") {
   // 300 boxes (more than the 128 set up once) on a grid wider than one 2048-pixel tile.
   std::mt19937_64 rng(8008);
   const planview::PlanGridd g(7, 2500, 0.0, 2500.0, 0.0, 7.0);
@@ -212,6 +212,17 @@ TEST_CASE("render_coverage to uint8 beyond the cached chunk and across column ti
       for (std::size_t p = 0; p < ref.size(); ++p)
         ch[p] = combine == planview::CoverageCombine::sum ? std::min(1.0L, ch[p] + ref[p]) : std::max(ch[p], ref[p]);
     }
+    std::vector<float> outf(expected.size(), 7.0f);
+    std::vector<double> outd(expected.size(), 7.0);
+    planview::render_coverage(flat.data(), cls.data(), cls.size(), g, 2, outf.data(), combine);
+    planview::render_coverage(flat.data(), cls.data(), cls.size(), g, 2, outd.data(), combine);
+    long double worst_f = 0, worst_d = 0;
+    for (std::size_t p = 0; p < expected.size(); ++p) {
+      worst_f = std::max(worst_f, std::fabs(outf[p] - expected[p]));
+      worst_d = std::max(worst_d, std::fabs(outd[p] - expected[p]));
+    }
+    CHECK(worst_f <= 1e-5L);
+    CHECK(worst_d <= 1e-9L);
     std::vector<std::uint8_t> out(expected.size(), std::uint8_t(7));
     planview::render_coverage(flat.data(), cls.data(), cls.size(), g, 2, out.data(), combine);
     std::int64_t mismatches = 0, ties = 0;

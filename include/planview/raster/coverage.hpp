@@ -8,6 +8,7 @@
 // (round(255 * coverage)) are accumulated exactly in a small stack tile first.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -27,71 +28,156 @@ Box<T> coverage_box_at(const T* boxes_n5, std::size_t i) {
   return Box<T>{b[0], b[1], b[2], b[3], b[4]};
 }
 
-/// Float or double output: zero it, then draw every box straight into its channel.
+/// Boxes set up once per call and kept on the stack (16 KB); the uint8 path sets
+/// up further boxes again for every tile.
+constexpr std::size_t coverage_chunk = 128;
+
+/// The first coverage_chunk boxes, set up and sorted by (class, first row), so that
+/// a sweep over row tiles visits only the boxes that reach each tile.
+struct CoverageHead {
+  CoverageQuad quads[coverage_chunk];
+  std::uint64_t keys[coverage_chunk];  // class << 40 | row_begin << 8 | slot
+  std::size_t size = 0;                // non-empty boxes in keys
+  std::size_t head = 0;                // boxes looked at, min(n, coverage_chunk)
+
+  template <typename T, typename Class>
+  CoverageHead(const T* boxes_n5, const Class* classes, std::size_t n, const CoverageGrid& g) {
+    head = n < coverage_chunk ? n : coverage_chunk;
+    for (std::size_t i = 0; i < head; ++i) {
+      const CoverageQuad q = setup_coverage_quad(coverage_box_at(boxes_n5, i), g);
+      if (q.empty()) continue;
+      quads[size] = q;
+      keys[size] = (std::uint64_t(classes[i]) << 40) | (std::uint64_t(q.row_begin) << 8) | size;
+      ++size;
+    }
+    std::sort(keys, keys + size);
+  }
+  const CoverageQuad& quad(std::size_t k) const { return quads[keys[k] & 255]; }
+};
+
+/// Sweeps the head boxes of one class over row tiles: keys [p, q) hold the class;
+/// fn(quad) runs for each box that reaches rows [t0, t1), tiles in increasing order.
+struct CoverageSweep {
+  const CoverageHead& h;
+  std::size_t first, next, end;
+  CoverageSweep(const CoverageHead& head, std::size_t p, std::size_t q) : h(head), first(p), next(p), end(q) {}
+  template <typename F>
+  void tile(std::int64_t t0, std::int64_t t1, F&& fn) {
+    while (next < end && h.quad(next).row_begin < t1) ++next;
+    while (first < next && h.quad(first).row_end <= t0) ++first;
+    for (std::size_t k = first; k < next; ++k)
+      if (h.quad(k).row_end > t0) fn(h.quad(k));
+  }
+};
+
+/// The keys [p, q) of class c, given p at its start: returns q.
+inline std::size_t class_end(const CoverageHead& h, std::size_t p, int c) {
+  while (p < h.size && (h.keys[p] >> 40) == std::uint64_t(c)) ++p;
+  return p;
+}
+
+#ifndef PLANVIEW_COVERAGE_TILE_BYTES
+/// Bytes of output per tile of the float and double path: zeroed, then drawn, in L1.
+#define PLANVIEW_COVERAGE_TILE_BYTES 16384
+#endif
+
+/// Float or double output: per channel and tile of rows, zero the tile and draw the
+/// boxes that reach it while it is in cache; boxes beyond the head after the frame.
 template <typename T, typename Class, typename Out, typename Op>
 void render_coverage_direct(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid,
                             int num_classes, Out* out, Op op) {
   const CoverageGrid g(grid);
-  const std::int64_t plane = grid.num_pixels();
-  zero_output(out, plane * num_classes);
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::int64_t plane = grid.num_pixels(), width = grid.width, height = grid.height;
+  const CoverageHead head(boxes_n5, classes, n, g);
+  const std::int64_t rows = std::int64_t(PLANVIEW_COVERAGE_TILE_BYTES) / (width * std::int64_t(sizeof(Out)));
+  const std::int64_t step = rows > 0 ? rows : 1;
+  std::size_t p = 0;
+  for (int c = 0; c < num_classes; ++c) {
+    Out* channel = out + plane * c;
+    const std::size_t q = class_end(head, p, c);
+    if (p == q) {
+      zero_output(channel, plane);
+      continue;
+    }
+    CoverageSweep sweep(head, p, q);
+    for (std::int64_t t0 = 0; t0 < height; t0 += step) {
+      const std::int64_t t1 = t0 + step < height ? t0 + step : height;
+      zero_output(channel + t0 * width, (t1 - t0) * width);
+      sweep.tile(t0, t1, [&](const CoverageQuad& quad) {
+        draw_coverage_rows(quad, t0, t1, 0, width, channel, width, 0, 0, op);
+      });
+    }
+    p = q;
+  }
+  for (std::size_t i = head.head; i < n; ++i) {
     const CoverageQuad q = setup_coverage_quad(coverage_box_at(boxes_n5, i), g);
-    if (q.empty()) continue;
-    Out* channel = out + plane * static_cast<std::int64_t>(classes[i]);
-    draw_coverage_rows(q, q.row_begin, q.row_end, 0, g.width, channel, g.width, 0, 0, op);
+    if (!q.empty())
+      draw_coverage_rows(q, q.row_begin, q.row_end, 0, width, out + plane * static_cast<std::int64_t>(classes[i]),
+                         width, 0, 0, op);
   }
 }
 
-/// Boxes whose setup the uint8 path keeps on the stack (further ones are set up again per tile).
-constexpr std::size_t coverage_chunk = 128;
 /// Pixels per accumulation tile of the uint8 path (doubles on the stack: 16 KB).
 constexpr std::int64_t coverage_tile_pixels = 2048;
+/// Rows per accumulation tile at most (the per-row extents live on the stack too).
+constexpr std::int64_t coverage_tile_rows = 64;
 
 /// uint8 output: per channel and tile, accumulate the exact combined coverage in
-/// double, then store round(255 * coverage).
+/// double, then zero the tile of the output and store round(255 * coverage) where boxes drew.
 template <typename T, typename Class, typename Op>
 void render_coverage_u8(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid,
                         int num_classes, std::uint8_t* out, Op op) {
   const CoverageGrid g(grid);
   const std::int64_t plane = grid.num_pixels(), width = grid.width, height = grid.height;
-  CoverageQuad quads[coverage_chunk];
-  const std::size_t head = n < coverage_chunk ? n : coverage_chunk;
-  for (std::size_t i = 0; i < head; ++i) quads[i] = setup_coverage_quad(coverage_box_at(boxes_n5, i), g);
+  const CoverageHead head(boxes_n5, classes, n, g);
   const std::int64_t tile_w = width < coverage_tile_pixels ? width : coverage_tile_pixels;
-  const std::int64_t tile_h = coverage_tile_pixels / tile_w;
+  const std::int64_t tile_h = std::min(coverage_tile_pixels / tile_w, coverage_tile_rows);
+  // acc is all zero between tiles: each tile re-zeroes exactly what it drew.
   double acc[coverage_tile_pixels];
+  for (double& v : acc) v = 0;
+  CoverageRowExtents extents[coverage_tile_rows];
+  std::size_t p = 0;
   for (int c = 0; c < num_classes; ++c) {
     std::uint8_t* channel = out + plane * c;
-    bool any = false;
-    for (std::size_t i = 0; i < n && !any; ++i) any = static_cast<std::int64_t>(classes[i]) == c;
-    if (!any) {
+    const std::size_t q = class_end(head, p, c);
+    bool tail = false;  // any box of class c beyond the head?
+    for (std::size_t i = head.head; i < n && !tail; ++i) tail = static_cast<std::int64_t>(classes[i]) == c;
+    if (p == q && !tail) {
       zero_output(channel, plane);
       continue;
     }
-    for (std::int64_t t0 = 0; t0 < height; t0 += tile_h) {
-      const std::int64_t t1 = t0 + tile_h < height ? t0 + tile_h : height;
-      for (std::int64_t c0 = 0; c0 < width; c0 += tile_w) {
-        const std::int64_t c1 = c0 + tile_w < width ? c0 + tile_w : width;
-        const std::int64_t w = c1 - c0;
-        for (std::int64_t k = 0; k < (t1 - t0) * w; ++k) acc[k] = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-          if (static_cast<std::int64_t>(classes[i]) != c) continue;
-          if (i < head) {
-            const CoverageQuad& q = quads[i];
-            if (q.row_end <= t0 || q.row_begin >= t1) continue;
-            draw_coverage_rows(q, t0, t1, c0, c1, acc, w, t0, c0, op);
-          } else {
-            const CoverageQuad q = setup_coverage_quad(coverage_box_at(boxes_n5, i), g);
-            draw_coverage_rows(q, t0, t1, c0, c1, acc, w, t0, c0, op);
-          }
-        }
+    for (std::int64_t c0 = 0; c0 < width; c0 += tile_w) {
+      const std::int64_t c1 = c0 + tile_w < width ? c0 + tile_w : width;
+      const std::int64_t w = c1 - c0;
+      CoverageSweep sweep(head, p, q);
+      for (std::int64_t t0 = 0; t0 < height; t0 += tile_h) {
+        const std::int64_t t1 = t0 + tile_h < height ? t0 + tile_h : height;
+        for (std::int64_t r = 0; r < t1 - t0; ++r) extents[r].n = 0;
+        auto draw = [&](const CoverageQuad& quad) {
+          draw_coverage_rows(quad, t0, t1, c0, c1, acc, w, t0, c0, op, extents);
+        };
+        sweep.tile(t0, t1, draw);
+        if (tail)
+          for (std::size_t i = head.head; i < n; ++i)
+            if (static_cast<std::int64_t>(classes[i]) == c) draw(setup_coverage_quad(coverage_box_at(boxes_n5, i), g));
+        // Zero the tile (one memset when it spans whole rows), then store what the boxes drew.
+        if (w == width)
+          zero_output(channel + t0 * width, (t1 - t0) * width);
+        else
+          for (std::int64_t r = t0; r < t1; ++r) zero_output(channel + r * width + c0, w);
         for (std::int64_t r = t0; r < t1; ++r) {
-          std::uint8_t* dst = channel + r * width + c0;
-          const double* src = acc + (r - t0) * w;
-          for (std::int64_t k = 0; k < w; ++k) dst[k] = static_cast<std::uint8_t>(src[k] * 255.0 + 0.5);
+          std::uint8_t* dst = channel + r * width;
+          const CoverageRowExtents& e = extents[r - t0];
+          double* src = acc + (r - t0) * w - c0;
+          // The intervals may overlap: store all of them, then re-zero acc.
+          for (int k = 0; k < e.n; ++k)
+            for (std::int64_t x = e.lo[k]; x < e.hi[k]; ++x) dst[x] = static_cast<std::uint8_t>(src[x] * 255.0 + 0.5);
+          for (int k = 0; k < e.n; ++k)
+            for (std::int64_t x = e.lo[k]; x < e.hi[k]; ++x) src[x] = 0;
         }
       }
     }
+    p = q;
   }
 }
 
@@ -110,8 +196,9 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, std::size_t n, 
 ///
 /// Preconditions are those of check_render_args (as for render_boxes), checked
 /// first: on std::invalid_argument nothing has been written. out must hold
-/// C * H * W elements. No heap allocation. For uint8_t, the first 128 boxes are
-/// set up once; further boxes are set up again for every tile of 2048 pixels.
+/// C * H * W elements. No heap allocation. The first 128 boxes are set up once and
+/// drawn tile by tile while each tile of the output is in cache; for uint8_t,
+/// further boxes are set up again for every tile of 2048 pixels (slower).
 template <typename T, typename Class, typename Out>
 void render_coverage(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid, int num_classes,
                      Out* out, CoverageCombine combine = CoverageCombine::sum) {

@@ -122,8 +122,33 @@ PLANVIEW_ALWAYS_INLINE double mean_clamp01(double a, double b) {
 
 /// One edge of the box clipped to a row strip.
 struct CoveragePiece {
-  double h;           // signed height: + for a left (descending) edge, - for a right one
-  double umin, umax;  // its column extent in pixel units
+  double h;             // signed height: + for a left (descending) edge, - for a right one
+  double umin, umax;    // its column extent in pixel units
+  std::int64_t c0, c1;  // its partial columns: before c0 it adds 0, from c1 on its whole height h
+};
+
+/// Up to four column intervals [lo, hi) of one row that boxes wrote (a fifth is
+/// merged into the last); intervals may overlap.
+struct CoverageRowExtents {
+  int n = 0;
+  std::int64_t lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0};
+
+  void add(std::int64_t a, std::int64_t b) {
+    for (int i = 0; i < n; ++i)
+      if (a <= hi[i] && b >= lo[i]) {
+        lo[i] = std::min(lo[i], a);
+        hi[i] = std::max(hi[i], b);
+        return;
+      }
+    if (n < 4) {
+      lo[n] = a;
+      hi[n] = b;
+      ++n;
+      return;
+    }
+    lo[3] = std::min(lo[3], a);
+    hi[3] = std::max(hi[3], b);
+  }
 };
 
 /// The combining writes: dst = min(1, dst + a) or max(dst, a), for a in [0, 1].
@@ -133,6 +158,15 @@ struct CombineSum {
     const Acc s = Acc(dst + Acc(a));
     dst = s < Acc(1) ? s : Acc(1);
   }
+  /// The same for the n pixels from dst on, all with value a (a loop that vectorizes).
+  template <typename Acc>
+  PLANVIEW_ALWAYS_INLINE void fill(Acc* __restrict dst, std::int64_t n, double a) const {
+    const Acc v = Acc(a);
+    for (std::int64_t i = 0; i < n; ++i) {
+      const Acc s = dst[i] + v;
+      dst[i] = s < Acc(1) ? s : Acc(1);
+    }
+  }
 };
 struct CombineMax {
   template <typename Acc>
@@ -140,16 +174,23 @@ struct CombineMax {
     const Acc v = Acc(a);
     dst = v > dst ? v : dst;
   }
+  /// The same for the n pixels from dst on, all with value a (a loop that vectorizes).
+  template <typename Acc>
+  PLANVIEW_ALWAYS_INLINE void fill(Acc* __restrict dst, std::int64_t n, double a) const {
+    const Acc v = Acc(a);
+    for (std::int64_t i = 0; i < n; ++i) dst[i] = v > dst[i] ? v : dst[i];
+  }
 };
 
 /// Draws the exact coverage of quad q into the pixels (r, c) with r in [r_begin,
 /// r_end), c in [c_begin, c_end), combining with op; pixel (r, c) is
 /// base[(r - r_origin) * stride + (c - c_origin)]. Touches only pixels that the box
-/// covers in part or whole (plus, on its outline, some pixels it covers by 0).
+/// covers in part or whole (plus, on its outline, some pixels it covers by 0). When
+/// extents is given, extents[r - r_origin] receives the columns written in row r.
 template <typename Acc, typename Op>
 void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
-                        std::int64_t c_origin, Op op) {
+                        std::int64_t c_origin, Op op, CoverageRowExtents* extents = nullptr) {
   r_begin = std::max(r_begin, q.row_begin);
   r_end = std::min(r_end, q.row_end);
   if (r_begin >= r_end || c_begin >= c_end) return;
@@ -188,6 +229,8 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
       const double lo_u = piece.umin > cb ? (piece.umin < ce ? piece.umin : ce) : cb;
       const double hi_u = piece.umax > cb ? (piece.umax < ce ? piece.umax : ce) : cb;
       const std::int64_t c0 = floor_nonnegative(lo_u), c1 = ceil_nonnegative_d(hi_u);
+      piece.c0 = c0;
+      piece.c1 = c1;
       cmin = std::min(cmin, c0);
       cmax = std::max(cmax, c1);
       if (down) {
@@ -199,11 +242,18 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     }
     if (np == 0 || cmin >= cmax) continue;
     Acc* row = base + (r - r_origin) * stride - c_origin;
+    if (extents) extents[r - r_origin].add(cmin, cmax);
     auto partial = [&](std::int64_t from, std::int64_t to) {
       for (std::int64_t c = from; c < to; ++c) {
         const double right = double(c) + 1;
         double a = 0;
-        for (int i = 0; i < np; ++i) a += p[i].h * mean_clamp01(right - p[i].umin, right - p[i].umax);
+        for (int i = 0; i < np; ++i) {
+          // Exactly what mean_clamp01 gives outside [c0, c1), without its branches.
+          if (c >= p[i].c1)
+            a += p[i].h;
+          else if (c >= p[i].c0)
+            a += p[i].h * mean_clamp01(right - p[i].umin, right - p[i].umax);
+        }
         if (a > 0) op(row[c], a < 1 ? a : 1.0);
       }
     };
@@ -212,7 +262,7 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     if (ie > ib) {
       partial(cmin, ib);
       const double h = height < 1 ? height : 1.0;
-      for (std::int64_t c = ib; c < ie; ++c) op(row[c], h);
+      op.fill(row + ib, ie - ib, h);
       partial(ie, cmax);
     } else {
       partial(cmin, cmax);
