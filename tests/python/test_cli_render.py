@@ -137,7 +137,9 @@ def test_render_directory_uses_tqdm_when_installed(tmp_path):
         "    def close(self):\n"
         "        print(f'FAKE-TQDM closed n={self.n}', file=sys.stderr)\n"
     )
-    env = dict(os.environ, PYTHONPATH=str(fake))
+    env = dict(
+        os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(fake), os.environ.get("PYTHONPATH")]))
+    )
     r = run(LABELS, "--out", tmp_path / "out", env=env)
     assert r.returncode == 0, r.stderr
     assert "FAKE-TQDM total=6 unit=frame" in r.stderr and "FAKE-TQDM closed n=6" in r.stderr

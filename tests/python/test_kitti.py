@@ -239,6 +239,24 @@ def _atan2_rounding_bound(x, z):
     )
 
 
+RIGID = {"Car", "Van", "Truck", "Tram", "Misc"}
+
+
+def _projected_box_columns(r, p2):
+    """Image columns (min, max) of the 8 corners of a labelled 3D box projected with P2 (independent
+    geometry: KITTI's object frame has the length along the heading (cos ry, -sin ry) in (x, z))."""
+    c, s = math.cos(r["rotation_y"]), math.sin(r["rotation_y"])
+    cols = []
+    for dl in (-r["length"] / 2, r["length"] / 2):
+        for dw in (-r["width"] / 2, r["width"] / 2):
+            for dh in (0.0, -r["height"]):
+                px = r["x"] + c * dl + s * dw
+                pz = r["z"] - s * dl + c * dw
+                h = p2 @ np.array([px, r["y"] + dh, pz, 1.0])
+                cols.append(h[0] / h[2])
+    return min(cols), max(cols)
+
+
 def test_monocular_agrees_with_3d_per_object():
     """Both methods on every object of the six frames (no class or range filter), per object.
 
@@ -254,6 +272,9 @@ def test_monocular_agrees_with_3d_per_object():
     (0.010), of x and z (_atan2_rounding_bound) and the unstated viewpoint of alpha (camera 0 or 2,
     6.2 cm apart: at most b z / (x^2 + z^2)); the second is computed exactly; the third is at most
     |u_c - u| / f <= (right - left) / (2 f) since atan has slope <= 1.
+    Rigid objects (cars, vans, trucks, trams, misc) have a tighter bound on |u - u_c|: their 2D boxes are
+    the image bounding boxes of their projected 3D boxes to within 2 px a side (asserted), so u lies within
+    2 px of the centre c3 of the projected corners' columns, and |u - u_c| <= |c3 - u_c| + 2.
     """
     p2 = kitti_p2()
     f, cx = p2[0, 0], p2[0, 2]
@@ -268,9 +289,16 @@ def test_monocular_agrees_with_3d_per_object():
         bm, _, km = kitti.to_boxes(labels, calib, "monocular", class_map=everything, range_filter=False)
         assert k3.tolist() == km.tolist() == list(range(len(labels)))
         for r, box3, boxm in zip(labels, b3, bm):
-            x, z, half = r["x"], r["z"], (r["right"] - r["left"]) / 2
+            x, z = r["x"], r["z"]
             x2 = x + (p2[0, 3] - cx * p2[2, 3]) / f
             z2 = z + p2[2, 3]
+            u = (r["left"] + r["right"]) / 2
+            half = (r["right"] - r["left"]) / 2  # bound on |u - u_c|
+            if r["type"] in RIGID:
+                lo, hi = _projected_box_columns(r, p2)
+                assert abs(r["left"] - lo) <= 2.0 and abs(r["right"] - hi) <= 2.0, (r, lo, hi)
+                half = min(half, abs((lo + hi) / 2 - (cx + f * x2 / z2)) + 2.0)
+            assert abs(u - (cx + f * x2 / z2)) <= half
             assert boxm[1] == box3[1] == z
             assert boxm[3] == box3[3] == r["length"] and boxm[4] == box3[4] == r["width"]
             dx = boxm[0] - box3[0]
