@@ -3,11 +3,13 @@
 
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "common.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/batch.hpp"
+#include "planview/raster/coverage.hpp"
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/render.hpp"
 
@@ -111,11 +113,12 @@ OutType dtype_arg(const py::object& dtype) {
   return out_type_of(dt, "dtype");
 }
 
-/// The output array: the caller's `out` after checks, or a new one.
+/// The output array: the caller's `out` after checks, or a new one (of `fallback`
+/// when no dtype is given).
 py::array prepare_out(const py::object& out, const py::object& dtype, const std::vector<py::ssize_t>& shape,
-                      OutType& type) {
+                      OutType& type, OutType fallback = OutType::u8) {
   if (out.is_none()) {
-    type = dtype.is_none() ? OutType::u8 : dtype_arg(dtype);
+    type = dtype.is_none() ? fallback : dtype_arg(dtype);
     return py::array(dtype_of(type), shape);
   }
   if (!py::isinstance<py::array>(out))
@@ -174,21 +177,32 @@ void check_output_size(std::int64_t frames, int num_classes, const GridD& grid, 
                           std::to_string(grid.width) + ") would not fit in this machine's memory");
 }
 
-/// pv.render: see its docstring below.
+/// pv.render: see its docstring below. coverage selects mode="coverage" (combine
+/// applies there only: in binary mode both combines are the OR).
 py::object render_impl(py::handle boxes, py::handle classes, const GridD& grid, std::int64_t num_classes_,
-                       py::object dtype, py::object out) {
+                       py::object dtype, py::object out, bool coverage = false,
+                       CoverageCombine combine = CoverageCombine::sum) {
   const int num_classes = checked_num_classes(num_classes_);
   ArrayD b = convert_boxes(boxes);
   const std::size_t n = static_cast<std::size_t>(b.shape(0));
   py::array ids = convert_ids(classes, n, "classes");
   OutType type;
-  if (out.is_none()) check_output_size(1, num_classes, grid, dtype.is_none() ? OutType::u8 : dtype_arg(dtype));
-  py::array result = prepare_out(out, dtype, {num_classes, grid.height, grid.width}, type);
+  const OutType fallback = coverage ? OutType::f32 : OutType::u8;
+  if (out.is_none()) check_output_size(1, num_classes, grid, dtype.is_none() ? fallback : dtype_arg(dtype));
+  if (coverage && out.is_none() && !dtype.is_none() && dtype_arg(dtype) == OutType::boolean)
+    throw py::type_error("dtype: bool is not supported by mode='coverage' (use float32, float64 or uint8)");
+  py::array result = prepare_out(out, dtype, {num_classes, grid.height, grid.width}, type, fallback);
+  if (coverage && type == OutType::boolean)
+    throw py::type_error("out: dtype bool is not supported by mode='coverage' (use float32, float64 or uint8)");
   void* data = result.mutable_data();
   with_types(type, ids, data, [&](auto* cls, auto* dst) {
-    // render_boxes checks the values (NaN, sizes, ids) before it writes anything.
+    // render_boxes and render_coverage check the values (NaN, sizes, ids) before they write anything.
     py::gil_scoped_release release;
-    render_boxes(b.data(), cls, n, grid, num_classes, dst);
+    if (!coverage) {
+      render_boxes(b.data(), cls, n, grid, num_classes, dst);
+    } else if constexpr (!std::is_same<std::remove_pointer_t<decltype(dst)>, bool>::value) {
+      render_coverage(b.data(), cls, n, grid, num_classes, dst, combine);
+    }
   });
   return std::move(result);
 }
@@ -265,6 +279,16 @@ std::int64_t int_arg(PyObject* obj, const char* name) {
   return v;
 }
 
+/// One of the allowed names of a string option: its index, or ValueError/TypeError naming it.
+int choice_arg(PyObject* obj, const char* name, const char* first, const char* second) {
+  if (!PyUnicode_Check(obj))
+    throw py::type_error(std::string(name) + ": expected '" + first + "' or '" + second + "'");
+  if (PyUnicode_CompareWithASCIIString(obj, first) == 0) return 0;
+  if (PyUnicode_CompareWithASCIIString(obj, second) == 0) return 1;
+  throw py::value_error(std::string(name) + ": expected '" + first + "' or '" + second + "', got " +
+                        std::string(py::repr(obj)));
+}
+
 py::object optional_arg(PyObject* obj) {
   return obj ? py::reinterpret_borrow<py::object>(obj) : py::none();
 }
@@ -290,11 +314,15 @@ PyObject* guarded(F&& f) {
 
 PyObject* render_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
   return guarded([&] {
-    static const char* const names[] = {"boxes", "classes", "grid", "num_classes", "dtype", "out"};
-    PyObject* a[6];
-    parse_arguments("render", names, 4, 6, args, nargs, kwnames, a);
+    static const char* const names[] = {"boxes", "classes", "grid", "num_classes", "dtype", "out", "mode", "combine"};
+    PyObject* a[8];
+    parse_arguments("render", names, 4, 8, args, nargs, kwnames, a);
+    // Absent options cost nothing: the binary path stays as fast as before.
+    const bool coverage = a[6] && choice_arg(a[6], "mode", "binary", "coverage") == 1;
+    const CoverageCombine combine = a[7] && choice_arg(a[7], "combine", "sum", "max") == 1 ? CoverageCombine::max
+                                                                                           : CoverageCombine::sum;
     return render_impl(a[0], a[1], grid_arg(a[2]), int_arg(a[3], "num_classes"), optional_arg(a[4]),
-                       optional_arg(a[5]));
+                       optional_arg(a[5]), coverage, combine);
   });
 }
 
@@ -313,16 +341,21 @@ PyObject* render_batch_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nar
 PyMethodDef fast_methods[] = {
     {"render", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_fastcall)),
      METH_FASTCALL | METH_KEYWORDS,
-     "render(boxes, classes, grid, num_classes, dtype=None, out=None)\n--\n\n"
-     "Render plan-view boxes into a (num_classes, H, W) array, one binary channel per class.\n\n"
+     "render(boxes, classes, grid, num_classes, dtype=None, out=None, mode='binary', combine='sum')\n--\n\n"
+     "Render plan-view boxes into a (num_classes, H, W) array, one channel per class.\n\n"
      "boxes: (N, 5) of (x, y, yaw, length, width) in metres and radians, finite, length and width > 0.\n"
      "classes: (N,) integer class ids in [0, num_classes) (int32 and int64 cross without a copy).\n"
-     "grid: a PlanGrid. dtype: uint8 (default), bool, float32 or float64.\n"
+     "grid: a PlanGrid. dtype: uint8 (the default in binary mode), bool, float32 (the default in\n"
+     "coverage mode) or float64.\n"
      "out: optional C-contiguous writable array of shape (num_classes, H, W) and a supported dtype to\n"
      "render into (a torch tensor's .numpy() view works: zero copy); it is returned.\n\n"
-     "A pixel is 1 when its centre lies inside a box of that class (edges: top-left rule); boxes of a\n"
-     "class are OR-ed. The GIL is released while rendering. Bad input raises ValueError or TypeError\n"
-     "naming the argument before anything is written."},
+     "mode='binary': a pixel is 1 when its centre lies inside a box of that class (edges: top-left\n"
+     "rule); boxes of a class are OR-ed (combine='sum' and 'max' both give the OR).\n"
+     "mode='coverage': a pixel holds the exact fraction of its area covered, in [0, 1] (float32,\n"
+     "float64; uint8 holds round(255 * coverage); bool is rejected). The boxes of a class combine by\n"
+     "combine='sum', min(1, sum of coverages), exact for boxes that do not overlap, or 'max'.\n\n"
+     "The GIL is released while rendering. Bad input raises ValueError or TypeError naming the\n"
+     "argument before anything is written."},
     {"render_batch", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_batch_fastcall)),
      METH_FASTCALL | METH_KEYWORDS,
      "render_batch(boxes, classes, frame_index, batch_size, grid, num_classes, dtype=None, out=None, threads=0)"

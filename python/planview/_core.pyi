@@ -29,6 +29,9 @@ _UInt8DType: TypeAlias = type[np.uint8] | np.dtype[np.uint8] | Literal["uint8", 
 _BoolDType: TypeAlias = type[bool] | type[np.bool_] | np.dtype[np.bool_] | Literal["bool", "?", "b1"]
 _Float32DType: TypeAlias = type[np.float32] | np.dtype[np.float32] | Literal["float32", "f4", "f"]
 _Float64DType: TypeAlias = type[np.float64] | np.dtype[np.float64] | Literal["float64", "f8", "d"]
+# render()'s mode and combine keywords.
+_Mode: TypeAlias = Literal["binary", "coverage"]
+_Combine: TypeAlias = Literal["sum", "max"]
 
 class _pybind11_type(type):
     """The metaclass of pybind11 classes (pybind11_builtins.pybind11_type at runtime)."""
@@ -221,18 +224,26 @@ def render(
     dtype: npt.DTypeLike | None = None,
     *,
     out: npt.NDArray[_OutT],
+    mode: _Mode = "binary",
+    combine: _Combine = "sum",
 ) -> npt.NDArray[_OutT]:
-    """Render plan-view boxes into a (num_classes, H, W) array, one binary channel per class.
+    """Render plan-view boxes into a (num_classes, H, W) array, one channel per class.
 
     boxes: (N, 5) of (x, y, yaw, length, width) in metres and radians, finite, length and width > 0.
     classes: (N,) integer class ids in [0, num_classes) (int32 and int64 cross without a copy).
-    grid: a PlanGrid. dtype: uint8 (default), bool, float32 or float64.
+    grid: a PlanGrid. dtype: uint8 (the default in binary mode), bool, float32 (the default in
+    coverage mode) or float64.
     out: optional C-contiguous writable array of shape (num_classes, H, W) and a supported dtype to
     render into (a torch tensor's .numpy() view works: zero copy); it is returned.
 
-    A pixel is 1 when its centre lies inside a box of that class (edges: top-left rule); boxes of a
-    class are OR-ed. The GIL is released while rendering. Bad input raises ValueError or TypeError
-    naming the argument before anything is written."""
+    mode='binary': a pixel is 1 when its centre lies inside a box of that class (edges: top-left
+    rule); boxes of a class are OR-ed (combine='sum' and 'max' both give the OR).
+    mode='coverage': a pixel holds the exact fraction of its area covered, in [0, 1] (float32,
+    float64; uint8 holds round(255 * coverage); bool is rejected). The boxes of a class combine by
+    combine='sum', min(1, sum of coverages), exact for boxes that do not overlap, or 'max'.
+
+    The GIL is released while rendering. Bad input raises ValueError or TypeError naming the
+    argument before anything is written."""
 
 @overload
 def render(
@@ -242,6 +253,8 @@ def render(
     num_classes: SupportsIndex,
     dtype: npt.DTypeLike,
     out: npt.NDArray[_OutT],
+    mode: _Mode = "binary",
+    combine: _Combine = "sum",
 ) -> npt.NDArray[_OutT]: ...
 @overload
 def render(
@@ -249,8 +262,33 @@ def render(
     classes: _Array,
     grid: PlanGrid,
     num_classes: SupportsIndex,
-    dtype: _UInt8DType | None = None,
+    dtype: None = None,
     out: None = None,
+    mode: Literal["binary"] = "binary",
+    combine: _Combine = "sum",
+) -> npt.NDArray[np.uint8]: ...
+@overload
+def render(
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: None = None,
+    out: None = None,
+    *,
+    mode: Literal["coverage"],
+    combine: _Combine = "sum",
+) -> npt.NDArray[np.float32]: ...
+@overload
+def render(
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    dtype: _UInt8DType,
+    out: None = None,
+    mode: _Mode = "binary",
+    combine: _Combine = "sum",
 ) -> npt.NDArray[np.uint8]: ...
 @overload
 def render(
@@ -260,6 +298,8 @@ def render(
     num_classes: SupportsIndex,
     dtype: _BoolDType,
     out: None = None,
+    mode: Literal["binary"] = "binary",
+    combine: _Combine = "sum",
 ) -> npt.NDArray[np.bool_]: ...
 @overload
 def render(  # type: ignore[overload-overlap]  # np.float32 and np.float64 are not @final
@@ -269,6 +309,8 @@ def render(  # type: ignore[overload-overlap]  # np.float32 and np.float64 are n
     num_classes: SupportsIndex,
     dtype: _Float32DType,
     out: None = None,
+    mode: _Mode = "binary",
+    combine: _Combine = "sum",
 ) -> npt.NDArray[np.float32]: ...
 @overload
 def render(
@@ -278,6 +320,8 @@ def render(
     num_classes: SupportsIndex,
     dtype: _Float64DType,
     out: None = None,
+    mode: _Mode = "binary",
+    combine: _Combine = "sum",
 ) -> npt.NDArray[np.float64]: ...
 @overload
 def render(
@@ -287,6 +331,8 @@ def render(
     num_classes: SupportsIndex,
     dtype: npt.DTypeLike | None = None,
     out: npt.NDArray[Any] | None = None,
+    mode: _Mode = "binary",
+    combine: _Combine = "sum",
 ) -> npt.NDArray[Any]: ...
 @overload
 def render_batch(
