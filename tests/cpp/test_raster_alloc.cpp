@@ -1,4 +1,4 @@
-// render_boxes (the pointer overload) makes no heap allocation: this executable
+// render_boxes and render_coverage (the pointer overloads) make no heap allocation: this executable
 // replaces the global operator new to count allocations around the call.
 #include <algorithm>
 #include <atomic>
@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "planview/raster/coverage.hpp"
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/render.hpp"
 
@@ -71,4 +72,30 @@ TEMPLATE_TEST_CASE("render_boxes makes no heap allocation", "[raster][alloc]", f
   CHECK(g_allocations.load() - v0 >= 1);
   CHECK(out8[static_cast<std::size_t>(grid.num_pixels())] <= 1);  // keep the renders observable
   CHECK(std::count(out8.begin(), out8.end(), std::uint8_t(1)) > 1000);
+}
+
+TEMPLATE_TEST_CASE("render_coverage makes no heap allocation", "[coverage][alloc]", float, double) {
+  using T = TestType;
+  const planview::PlanGrid<T> grid;
+  std::vector<T> boxes;
+  std::vector<std::int32_t> classes;
+  for (int i = 0; i < 200; ++i) {  // more than the 128 boxes set up once
+    boxes.insert(boxes.end(), {T(-40 + 0.4 * i), T(-5 + 0.37 * i), T(0.05 * i), T(1 + (i % 7)), T(0.5 + (i % 3))});
+    classes.push_back(i % 3);
+  }
+  boxes.insert(boxes.end(), {T(0), T(32), T(0.3), T(500), T(500)});
+  classes.push_back(1);
+  std::vector<std::uint8_t> out8(static_cast<std::size_t>(3 * grid.num_pixels()));
+  std::vector<float> outf(out8.size());
+  std::vector<double> outd(out8.size());
+  const long before = g_allocations.load();
+  for (planview::CoverageCombine combine : {planview::CoverageCombine::sum, planview::CoverageCombine::max}) {
+    planview::render_coverage(boxes.data(), classes.data(), classes.size(), grid, 3, out8.data(), combine);
+    planview::render_coverage(boxes.data(), classes.data(), classes.size(), grid, 3, outf.data(), combine);
+    planview::render_coverage(boxes.data(), classes.data(), classes.size(), grid, 3, outd.data(), combine);
+  }
+  const long after = g_allocations.load();
+  CHECK(after - before == 0);
+  CHECK(std::count(out8.begin(), out8.end(), std::uint8_t(255)) > 1000);  // keep the renders observable
+  CHECK(std::count(outf.begin(), outf.end(), 1.0f) > 1000);
 }
