@@ -52,11 +52,17 @@ py::array_t<float> render_front_depth_py(const py::object& boxes2d, const py::ob
   if (depths.ndim() > 1 || static_cast<std::size_t>(depths.size()) != n)
     throw py::value_error("depths: expected shape (" + std::to_string(n) + ",), one per box");
   const auto [h, w] = size_arg(size);
-  if (background_.is_none() || PyBool_Check(background_.ptr()) ||
-      !(PyFloat_Check(background_.ptr()) || PyIndex_Check(background_.ptr()) ||
-        py::isinstance(background_, py::module_::import("numpy").attr("floating"))))
+  // Any real number (Python or numpy scalar, 0-d array); not None, bool or str.
+  if (background_.is_none() || PyBool_Check(background_.ptr()) || PyUnicode_Check(background_.ptr()) ||
+      PyBytes_Check(background_.ptr()))
     throw py::type_error("background: expected a number");
-  const double background = py::float_(background_).cast<double>();
+  PyObject* as_float = PyNumber_Float(background_.ptr());
+  if (!as_float) {
+    PyErr_Clear();
+    throw py::type_error("background: expected a number");
+  }
+  const double background = PyFloat_AsDouble(as_float);
+  Py_DECREF(as_float);
   py::array_t<float> result;
   if (out.is_none()) {
     result = py::array_t<float>(std::vector<py::ssize_t>{h, w});

@@ -73,18 +73,18 @@ def save_png(path: PathLike, rgb: npt.ArrayLike) -> None:
     arr = np.asarray(rgb)
     if arr.dtype != np.uint8 or arr.ndim != 3 or arr.shape[2] != 3:
         raise ValueError(f"rgb: expected an (H, W, 3) uint8 array, got {arr.shape} {arr.dtype}")
-    try:
-        from PIL import Image
-    except ImportError:
-        write_png(path, arr)
-        return
     path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
+    tmp = path.with_name(path.name + ".tmp")  # the name write_png uses too
     try:
-        Image.fromarray(np.ascontiguousarray(arr), "RGB").save(tmp, format="PNG")
-        tmp.replace(path)
+        try:
+            from PIL import Image
+        except ImportError:
+            write_png(path, arr)
+        else:
+            Image.fromarray(np.ascontiguousarray(arr), "RGB").save(tmp, format="PNG")
+            tmp.replace(path)
     finally:
-        if tmp.exists():
+        if tmp.is_file():
             tmp.unlink()
 
 

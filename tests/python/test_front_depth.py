@@ -107,6 +107,14 @@ def test_random_scenes_against_brute_force(seed):
     np.testing.assert_array_equal(img, reference(boxes, depths, (h, w), bg))
 
 
+@pytest.mark.parametrize(
+    "bg", [2.5, 7, np.float32(2.5), np.float64(-1.0), np.int16(3), np.array(4.0), -np.inf]
+)
+def test_background_accepts_real_numbers(bg):
+    img = pv.render_front_depth([[0, 0, 1, 1]], [9.0], (1, 2), background=bg)
+    assert img.tolist() == [[9.0, float(bg)]]
+
+
 def test_out_argument():
     out = np.full((3, 4), 9, np.float32)
     got = pv.render_front_depth([[0, 0, 2, 2]], [4.0], (3, 4), out=out)
@@ -138,6 +146,9 @@ def test_out_argument():
         ({"background": np.nan}, ValueError, "background"),
         ({"background": "far"}, TypeError, "background"),
         ({"background": None}, TypeError, "background"),
+        ({"background": True}, TypeError, "background"),
+        ({"background": "1.0"}, TypeError, "background"),
+        ({"background": 1j}, TypeError, "background"),
         ({"out": np.zeros((3, 4), np.float64)}, TypeError, "out: expected dtype float32"),
         ({"out": np.zeros((3, 4), ">f4")}, TypeError, "out"),
         ({"out": np.zeros((4, 3), np.float32)}, ValueError, "out: expected shape (3, 4)"),

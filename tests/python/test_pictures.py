@@ -103,12 +103,27 @@ def test_save_png_without_pillow_uses_builtin_writer(tmp_path, monkeypatch):
         m.setitem(sys.modules, "PIL", None)  # import PIL now raises ImportError
         m.setattr(planview.pictures, "write_png", lambda path, rgb: (calls.append(path), builtin(path, rgb)))
         pv.save_png(str(p), _image())
-    assert calls == [str(p)]
+    assert [str(c) for c in calls] == [str(p)]
     data = p.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     Image = pytest.importorskip("PIL.Image")  # an independent decoder
     with Image.open(p) as im:
         np.testing.assert_array_equal(np.asarray(im.convert("RGB")), _image())
+
+
+def test_save_png_failing_write_leaves_nothing(tmp_path, monkeypatch):
+    import planview.pictures
+
+    def failing(path, rgb):  # the built-in writer dying after its temporary file was begun
+        (tmp_path / "e.png.tmp").write_bytes(b"\x89PNG partial")
+        raise OSError(28, "No space left on device")
+
+    with monkeypatch.context() as m:
+        m.setitem(sys.modules, "PIL", None)
+        m.setattr(planview.pictures, "write_png", failing)
+        with pytest.raises(OSError):
+            pv.save_png(tmp_path / "e.png", _image())
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_save_png_bad_input_writes_nothing(tmp_path):
