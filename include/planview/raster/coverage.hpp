@@ -192,7 +192,8 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, std::size_t n, 
 /// the combination done exactly before rounding); class ids any integer type.
 /// boxes_n5 holds n rows of (x, y, yaw, length, width); boxes partly or wholly
 /// outside the grid are clipped. The geometry runs in double for float boxes too;
-/// the error is a few ulps of double per pixel (before rounding to Out).
+/// the error is a few ulps of double of the box's corner coordinates in pixels
+/// (before rounding to Out): about 1e-13 for boxes within a few grids of it.
 ///
 /// Preconditions are those of check_render_args (as for render_boxes), checked
 /// first: on std::invalid_argument nothing has been written. out must hold

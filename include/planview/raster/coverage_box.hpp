@@ -57,6 +57,7 @@ struct CoverageGrid {
 /// A box in pixel units: its corners, their bounds and the rows it touches.
 struct CoverageQuad {
   double u[4] = {0, 0, 0, 0}, v[4] = {0, 0, 0, 0};  // corners FR, FL, RL, RR
+  double slope[4] = {0, 0, 0, 0};                   // du/dv of edge k (corner k to k + 1); 0 for a horizontal one
   double umin = 0, umax = 0;
   std::int64_t row_begin = 0, row_end = 0;  // row_end <= row_begin: nothing to draw
 
@@ -101,6 +102,11 @@ CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
     }
   }
   if (!(q.umax > 0 && q.umin < g.columns && vmax > 0 && vmin < g.rows)) return q;  // outside, or NaN
+  for (int k = 0; k < 4; ++k) {
+    const int n = (k + 1) & 3;
+    const double dv = q.v[n] - q.v[k];
+    q.slope[k] = dv != 0 ? (q.u[n] - q.u[k]) / dv : 0;
+  }
   q.row_begin = vmin > 0 ? floor_nonnegative(vmin) : 0;
   q.row_end = ceil_nonnegative_d(vmax < g.rows ? vmax : g.rows);
   return q;
@@ -196,13 +202,7 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   if (r_begin >= r_end || c_begin >= c_end) return;
   if (!(q.umax > double(c_begin) && q.umin < double(c_end))) return;
   const double cb = double(c_begin), ce = double(c_end);
-  // Per edge k (corner k to k + 1): du/dv, with a horizontal edge skipped below.
-  double slope[4];
-  for (int k = 0; k < 4; ++k) {
-    const int n = (k + 1) & 3;
-    const double dv = q.v[n] - q.v[k];
-    slope[k] = dv != 0 ? (q.u[n] - q.u[k]) / dv : 0;
-  }
+  const double* slope = q.slope;
   for (std::int64_t r = r_begin; r < r_end; ++r) {
     const double top = double(r), bottom = top + 1;
     CoveragePiece p[4];
