@@ -84,7 +84,7 @@ def corners_px(boxes: np.ndarray, grid: pv.PlanGrid) -> np.ndarray:
     return np.stack([m[0, 0] * px + m[0, 2], m[1, 1] * py + m[1, 2]], axis=-1)
 
 
-def make_methods(boxes, classes, grid, num_classes, dtype, peers=True):
+def make_methods(boxes, classes, grid, num_classes, dtype, peers=True, coverage=False):
     """name -> zero-argument callable rendering the scene into a reused buffer."""
     h, w = grid.size
     out = np.zeros((num_classes, h, w), dtype)
@@ -97,6 +97,35 @@ def make_methods(boxes, classes, grid, num_classes, dtype, peers=True):
             pv.render(boxes, classes, grid, num_classes, out=out)
 
         methods[f"planview ({backend})"] = run
+    if coverage:
+        methods = {k: v for k, v in methods.items() if k.startswith("floor")}
+
+        def binary(dtype=dtype):
+            pv.render(boxes, classes, grid, num_classes, out=out)
+
+        methods["planview binary (same dtype)"] = binary
+        for backend in pv.simd_backends():
+
+            def run_cov(backend=backend):
+                pv.set_simd_backend(backend)
+                pv.render(boxes, classes, grid, num_classes, out=out, mode="coverage")
+
+            methods[f"planview coverage ({backend})"] = run_cov
+        try:
+            import cv2
+
+            if out.dtype == np.uint8:
+
+                def cv_aa_per_box():
+                    pts = np.round(corners_px(boxes, grid) * 256).astype(np.int32)
+                    out.fill(0)
+                    for i in range(len(boxes)):
+                        cv2.fillPoly(out[classes[i]], [pts[i]], 255, lineType=cv2.LINE_AA, shift=8)
+
+                methods["cv2.fillPoly LINE_AA per box"] = cv_aa_per_box
+        except ImportError:
+            pass
+        return methods, out
     if not peers:
         return methods, out
     try:
@@ -228,16 +257,25 @@ def measure(methods: dict, rounds: int, inner: int) -> dict:
     return {name: statistics.median(v) for name, v in samples.items()}
 
 
-def agreement(boxes, classes, grid, num_classes, methods, out) -> dict:
-    """Fraction of pixels on which each method agrees with planview (sanity: same picture)."""
+def agreement(boxes, classes, grid, num_classes, methods, out, coverage=False) -> dict:
+    """How far each method's picture is from planview's: the fraction of pixels that agree (binary
+    tables), or 1 - the mean absolute difference from planview's exact coverage in [0, 1] (coverage
+    tables; uint8 outputs of 255-scaled methods are divided by 255)."""
     pv.set_simd_backend("scalar")
-    ref = pv.render(boxes, classes, grid, num_classes, dtype=out.dtype).astype(bool)
+    if coverage:
+        ref = pv.render(boxes, classes, grid, num_classes, dtype=np.float64, mode="coverage")
+    else:
+        ref = pv.render(boxes, classes, grid, num_classes, dtype=out.dtype).astype(bool)
     result = {}
     for name, f in methods.items():
         if name.startswith("floor"):
             continue
         f()
-        result[name] = float((out.astype(bool) == ref).mean())
+        if coverage:
+            scale = 255.0 if out.dtype == np.uint8 and "binary" not in name else 1.0
+            result[name] = float(1.0 - np.abs(out.astype(np.float64) / scale - ref).mean())
+        else:
+            result[name] = float((out.astype(bool) == ref).mean())
     return result
 
 
@@ -355,7 +393,9 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=None)
     ap.add_argument("--out", type=Path, default=None, help="Markdown output (default benchmarks/results.md)")
     ap.add_argument(
-        "--scenes", default="paper,paper-f32,dense,large,batch", help="comma-separated subset of the scenes"
+        "--scenes",
+        default="paper,paper-f32,coverage-f32,coverage-u8,dense,large,batch",
+        help="comma-separated subset of the scenes",
     )
     args = ap.parse_args(argv)
     rounds = args.rounds or (3 if args.quick else 41)
@@ -374,19 +414,31 @@ def main(argv=None) -> int:
         ("paper-f32", "paper, float32", "paper", np.float32, 20, True),
         ("dense", "dense: 1024², 4 classes, 200 boxes, uint8", "dense", np.uint8, 5, True),
         ("large", "large: 4096², 64 boxes of 1% each, uint8", "large", np.uint8, 1, False),
+        ("coverage-f32", "paper, exact coverage (anti-aliased), float32", "paper", np.float32, 20, True),
+        ("coverage-u8", "paper, exact coverage (anti-aliased), uint8", "paper", np.uint8, 20, True),
     ]
     for key, title, name, dtype, inner, peers in configs:
         if key not in wanted:
             continue
         boxes, classes, grid, num_classes = scene(name)
-        methods, out = make_methods(boxes, classes, grid, num_classes, dtype, peers=peers or not args.quick)
+        methods, out = make_methods(
+            boxes,
+            classes,
+            grid,
+            num_classes,
+            dtype,
+            peers=peers or not args.quick,
+            coverage=key.startswith("coverage"),
+        )
         if name == "large" and not args.quick:
             # The per-box peers are cheap here; include OpenCV only.
             all_methods, _ = make_methods(boxes, classes, grid, num_classes, dtype, peers=True)
             methods.update({k: v for k, v in all_methods.items() if k.startswith("cv2")})
         inner_n = 1 if args.quick else inner
         times = measure(methods, rounds, inner_n)
-        agree = agreement(boxes, classes, grid, num_classes, methods, out)
+        agree = agreement(
+            boxes, classes, grid, num_classes, methods, out, coverage=key.startswith("coverage")
+        )
         sections.append(table(title, times, out.nbytes, agree))
         chart_data[title] = times
         print(sections[-1], flush=True)
