@@ -40,6 +40,19 @@ void bm_memset(benchmark::State& state, Scene (*make)(std::uint64_t)) {
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
 }
 
+template <typename Out>
+void bm_coverage(benchmark::State& state, Scene (*make)(std::uint64_t)) {
+  const Scene s = make(1);
+  std::vector<Out> out(static_cast<std::size_t>(s.grid.num_pixels() * s.num_classes));
+  for (auto _ : state) {
+    planview::render_coverage(s.boxes.data(), s.classes.data(), s.size(), s.grid, s.num_classes, out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(s.size()));
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
+}
+
 // Stage 1 alone: the per-box setup (sin, cos, slabs, row range).
 void bm_setup(benchmark::State& state) {
   const Scene s = planview::bench::paper_scene(1);
@@ -74,6 +87,9 @@ void register_all() {
     }
   }
   benchmark::RegisterBenchmark("paper/setup_only", bm_setup);
+  // Exact coverage (raster/coverage.hpp, scalar), float32 and uint8 outputs.
+  benchmark::RegisterBenchmark("paper/coverage/f32", bm_coverage<float>, planview::bench::paper_scene);
+  benchmark::RegisterBenchmark("paper/coverage/u8", bm_coverage<std::uint8_t>, planview::bench::paper_scene);
 }
 
 }  // namespace
