@@ -30,10 +30,13 @@ from ._core import (
 )
 from ._paths import cmake_dir, include_dir
 from .pictures import colorize, save_png, side_by_side
+from .spec import PlanView
+from .views import ego_box, rotate_boxes, world_to_ego
 
 __all__ = [
     "Camera",
     "PlanGrid",
+    "PlanView",
     "__version__",
     "angle_difference",
     "box_contains",
@@ -42,6 +45,7 @@ __all__ = [
     "cmake_dir",
     "colorize",
     "compose_yaw",
+    "ego_box",
     "include_dir",
     "kitti",
     "local_yaw",
@@ -49,11 +53,13 @@ __all__ = [
     "render",
     "render_batch",
     "render_front_depth",
+    "rotate_boxes",
     "save_png",
     "set_simd_backend",
     "side_by_side",
     "simd_backend",
     "simd_backends",
+    "world_to_ego",
     "wrap_angle",
     "yaw_from_kitti",
     "yaw_to_kitti",
