@@ -24,7 +24,8 @@ add_executable(planview_tests
                test_raster_batch.cpp
                test_front_depth.cpp
                test_metrics.cpp
-               test_coverage.cpp)
+               test_coverage.cpp
+               test_layers.cpp)
 target_link_libraries(planview_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
 planview_warnings(planview_tests)
 catch_discover_tests(planview_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
