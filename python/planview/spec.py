@@ -384,31 +384,35 @@ class PlanView:
             raise TypeError(
                 f"{where}: expected a sequence of {n} class names or channel indices, got a string"
             )
-        arr = np.asarray(classes)
-        if arr.ndim == 0 and n == 0:
-            arr = arr.reshape(0)
-        if arr.ndim != 1 or arr.shape[0] != n:
-            raise ValueError(f"{where}: expected {n} classes (one per box), got shape {arr.shape}")
-        if n == 0:
-            return np.zeros(0, np.int64)
-        if np.issubdtype(arr.dtype, np.integer) and arr.dtype != np.bool_:
-            channels = arr.astype(np.int64)
+        items: list[Any]
+        if isinstance(classes, np.ndarray):
+            if classes.ndim != 1 or classes.shape[0] != n:
+                raise ValueError(f"{where}: expected {n} classes (one per box), got shape {classes.shape}")
+            if np.issubdtype(classes.dtype, np.integer):
+                return self._check_channels(classes.astype(np.int64), where)
+            items = classes.tolist()
         else:
-            values: list[int] = []
-            for i, c in enumerate(arr.tolist()):
-                if isinstance(c, str):
-                    if c not in self._classes:
-                        raise ValueError(
-                            f"{where}: unknown class {c!r} at {i}; known: {sorted(self._classes)}"
-                        )
-                    values.append(self._classes[c])
-                elif isinstance(c, int) and not isinstance(c, bool):
-                    values.append(c)
-                else:
-                    raise TypeError(
-                        f"{where}: element {i} is {c!r}, expected a class name or a channel index"
-                    )
-            channels = np.array(values, np.int64)
+            try:
+                items = list(cast(Sequence[Any], classes))
+            except TypeError:
+                raise TypeError(
+                    f"{where}: expected a sequence of {n} class names or channel indices"
+                ) from None
+            if len(items) != n:
+                raise ValueError(f"{where}: expected {n} classes (one per box), got {len(items)}")
+        values: list[int] = []
+        for i, c in enumerate(items):
+            if isinstance(c, str):
+                if c not in self._classes:
+                    raise ValueError(f"{where}: unknown class {c!r} at {i}; known: {sorted(self._classes)}")
+                values.append(self._classes[c])
+            elif isinstance(c, (int, np.integer)) and not isinstance(c, (bool, np.bool_)):
+                values.append(int(c))
+            else:
+                raise TypeError(f"{where}: element {i} is {c!r}, expected a class name or a channel index")
+        return self._check_channels(np.array(values, np.int64).reshape(n), where)
+
+    def _check_channels(self, channels: npt.NDArray[np.int64], where: str) -> npt.NDArray[np.int64]:
         bad = (channels < 0) | (channels >= self._num_classes)
         if bad.any():
             i = int(np.argmax(bad))
