@@ -12,6 +12,7 @@
 #include "planview/raster/coverage.hpp"
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/render.hpp"
+#include "planview/raster/values.hpp"
 
 namespace planview::bindings {
 
@@ -177,15 +178,42 @@ void check_output_size(std::int64_t frames, int num_classes, const GridD& grid, 
                           std::to_string(grid.width) + ") would not fit in this machine's memory");
 }
 
-/// pv.render: see its docstring below. coverage selects mode="coverage" (combine
-/// applies there only: in binary mode both combines are the OR).
+/// The combine option: how boxes of one class composite. Which names are allowed
+/// depends on the mode and on whether values are given (see render's docstring).
+enum class Combine { unset, sum, max, overwrite };
+
+Combine combine_arg(PyObject* obj) {
+  if (!obj || obj == Py_None) return Combine::unset;
+  if (!PyUnicode_Check(obj)) throw py::type_error("combine: expected 'sum', 'max' or 'overwrite'");
+  if (PyUnicode_CompareWithASCIIString(obj, "sum") == 0) return Combine::sum;
+  if (PyUnicode_CompareWithASCIIString(obj, "max") == 0) return Combine::max;
+  if (PyUnicode_CompareWithASCIIString(obj, "overwrite") == 0) return Combine::overwrite;
+  throw py::value_error("combine: expected 'sum', 'max' or 'overwrite', got " + std::string(py::repr(obj)));
+}
+
+/// pv.render: see its docstring below. coverage selects mode="coverage"; values (or
+/// None) the per-box values of binary mode.
 py::object render_impl(py::handle boxes, py::handle classes, const GridD& grid, std::int64_t num_classes_,
-                       py::object dtype, py::object out, bool coverage = false,
-                       CoverageCombine combine = CoverageCombine::sum) {
+                       py::object dtype, py::object out, bool coverage = false, Combine combine_ = Combine::unset,
+                       py::handle values = py::handle()) {
   const int num_classes = checked_num_classes(num_classes_);
   ArrayD b = convert_boxes(boxes);
   const std::size_t n = static_cast<std::size_t>(b.shape(0));
   py::array ids = convert_ids(classes, n, "classes");
+  const bool with_values = values && !values.is_none();
+  if (with_values && coverage) throw py::value_error("values: not supported with mode='coverage'");
+  if (coverage && combine_ == Combine::overwrite)
+    throw py::value_error("combine: 'overwrite' needs per-box values (mode='coverage' takes 'sum' or 'max')");
+  if (with_values && combine_ == Combine::sum)
+    throw py::value_error("combine: per-box values take 'max' (the default) or 'overwrite', not 'sum'");
+  const CoverageCombine combine = combine_ == Combine::max ? CoverageCombine::max : CoverageCombine::sum;
+  ArrayD vals;
+  if (with_values) {
+    vals = as_float64(values, "values");
+    if (vals.ndim() != 1 || static_cast<std::size_t>(vals.size()) != n)
+      throw py::value_error("values: expected shape (" + std::to_string(n) + ",), one per box");
+  }
+  const ValueCombine value_combine = combine_ == Combine::overwrite ? ValueCombine::overwrite : ValueCombine::max;
   OutType type;
   const OutType fallback = coverage ? OutType::f32 : OutType::u8;
   if (out.is_none()) check_output_size(1, num_classes, grid, dtype.is_none() ? fallback : dtype_arg(dtype));
@@ -198,7 +226,9 @@ py::object render_impl(py::handle boxes, py::handle classes, const GridD& grid, 
   with_types(type, ids, data, [&](auto* cls, auto* dst) {
     // render_boxes and render_coverage check the values (NaN, sizes, ids) before they write anything.
     py::gil_scoped_release release;
-    if (!coverage) {
+    if (with_values) {
+      render_box_values(b.data(), cls, vals.data(), n, grid, num_classes, dst, value_combine);
+    } else if (!coverage) {
       render_boxes(b.data(), cls, n, grid, num_classes, dst);
     } else if constexpr (!std::is_same<std::remove_pointer_t<decltype(dst)>, bool>::value) {
       render_coverage(b.data(), cls, n, grid, num_classes, dst, combine);
@@ -314,15 +344,14 @@ PyObject* guarded(F&& f) {
 
 PyObject* render_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
   return guarded([&] {
-    static const char* const names[] = {"boxes", "classes", "grid", "num_classes", "dtype", "out", "mode", "combine"};
-    PyObject* a[8];
-    parse_arguments("render", names, 4, 8, args, nargs, kwnames, a);
+    static const char* const names[] = {"boxes", "classes", "grid", "num_classes", "dtype",
+                                        "out",   "mode",    "combine", "values"};
+    PyObject* a[9];
+    parse_arguments("render", names, 4, 9, args, nargs, kwnames, a);
     // Absent options cost nothing: the binary path stays as fast as before.
     const bool coverage = a[6] && choice_arg(a[6], "mode", "binary", "coverage") == 1;
-    const CoverageCombine combine = a[7] && choice_arg(a[7], "combine", "sum", "max") == 1 ? CoverageCombine::max
-                                                                                           : CoverageCombine::sum;
     return render_impl(a[0], a[1], grid_arg(a[2]), int_arg(a[3], "num_classes"), optional_arg(a[4]),
-                       optional_arg(a[5]), coverage, combine);
+                       optional_arg(a[5]), coverage, combine_arg(a[7]), a[8] ? py::handle(a[8]) : py::handle());
   });
 }
 
@@ -341,7 +370,8 @@ PyObject* render_batch_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nar
 PyMethodDef fast_methods[] = {
     {"render", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_fastcall)),
      METH_FASTCALL | METH_KEYWORDS,
-     "render(boxes, classes, grid, num_classes, dtype=None, out=None, mode='binary', combine='sum')\n--\n\n"
+     "render(boxes, classes, grid, num_classes, dtype=None, out=None, mode='binary', combine=None, values=None)"
+     "\n--\n\n"
      "Render plan-view boxes into a (num_classes, H, W) array, one channel per class.\n\n"
      "boxes: (N, 5) of (x, y, yaw, length, width) in metres and radians, finite, length and width > 0.\n"
      "classes: (N,) integer class ids in [0, num_classes) (int32 and int64 cross without a copy).\n"
@@ -350,10 +380,14 @@ PyMethodDef fast_methods[] = {
      "out: optional C-contiguous writable array of shape (num_classes, H, W) and a supported dtype to\n"
      "render into (a torch tensor's .numpy() view works: zero copy); it is returned.\n\n"
      "mode='binary': a pixel is 1 when its centre lies inside a box of that class (edges: top-left\n"
-     "rule); boxes of a class are OR-ed (combine='sum' and 'max' both give the OR).\n"
+     "rule); boxes of a class are OR-ed (every combine gives the OR).\n"
      "mode='coverage': a pixel holds the exact fraction of its area covered, in [0, 1] (float32,\n"
      "float64; uint8 holds round(255 * coverage); bool is rejected). The boxes of a class combine by\n"
-     "combine='sum', min(1, sum of coverages), exact for boxes that do not overlap, or 'max'.\n\n"
+     "combine='sum' (the default), min(1, sum of coverages), exact for boxes that do not overlap, or 'max'.\n"
+     "values: optional (N,) per-box values (binary mode): box i writes values[i] instead of 1 on the\n"
+     "same pixels, composited by combine='max' (the default; the background is 0, so values <= 0 never\n"
+     "show) or 'overwrite' (the last box in input order wins). Values must fit the output dtype:\n"
+     "integers in [0, 255] for uint8, 0 or 1 for bool, finite for float32 and float64.\n\n"
      "The GIL is released while rendering. Bad input raises ValueError or TypeError naming the\n"
      "argument before anything is written."},
     {"render_batch", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_batch_fastcall)),

@@ -11,4 +11,5 @@
 #include "planview/raster/batch.hpp"
 #include "planview/raster/front_depth.hpp"
 #include "planview/raster/render.hpp"
+#include "planview/raster/values.hpp"
 #include "planview/version.hpp"

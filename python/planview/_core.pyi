@@ -31,7 +31,7 @@ _Float32DType: TypeAlias = type[np.float32] | np.dtype[np.float32] | Literal["fl
 _Float64DType: TypeAlias = type[np.float64] | np.dtype[np.float64] | Literal["float64", "f8", "d"]
 # render()'s mode and combine keywords.
 _Mode: TypeAlias = Literal["binary", "coverage"]
-_Combine: TypeAlias = Literal["sum", "max"]
+_Combine: TypeAlias = Literal["sum", "max", "overwrite"]
 
 class _pybind11_type(type):
     """The metaclass of pybind11 classes (pybind11_builtins.pybind11_type at runtime)."""
@@ -225,7 +225,8 @@ def render(
     *,
     out: npt.NDArray[_OutT],
     mode: _Mode = "binary",
-    combine: _Combine = "sum",
+    combine: _Combine | None = None,
+    values: _Array | None = None,
 ) -> npt.NDArray[_OutT]:
     """Render plan-view boxes into a (num_classes, H, W) array, one channel per class.
 
@@ -237,10 +238,14 @@ def render(
     render into (a torch tensor's .numpy() view works: zero copy); it is returned.
 
     mode='binary': a pixel is 1 when its centre lies inside a box of that class (edges: top-left
-    rule); boxes of a class are OR-ed (combine='sum' and 'max' both give the OR).
+    rule); boxes of a class are OR-ed (every combine gives the OR).
     mode='coverage': a pixel holds the exact fraction of its area covered, in [0, 1] (float32,
     float64; uint8 holds round(255 * coverage); bool is rejected). The boxes of a class combine by
-    combine='sum', min(1, sum of coverages), exact for boxes that do not overlap, or 'max'.
+    combine='sum' (the default), min(1, sum of coverages), exact for boxes that do not overlap, or 'max'.
+    values: optional (N,) per-box values (binary mode): box i writes values[i] instead of 1 on the
+    same pixels, composited by combine='max' (the default; the background is 0, so values <= 0 never
+    show) or 'overwrite' (the last box in input order wins). Values must fit the output dtype:
+    integers in [0, 255] for uint8, 0 or 1 for bool, finite for float32 and float64.
 
     The GIL is released while rendering. Bad input raises ValueError or TypeError naming the
     argument before anything is written."""
@@ -254,7 +259,8 @@ def render(
     dtype: npt.DTypeLike,
     out: npt.NDArray[_OutT],
     mode: _Mode = "binary",
-    combine: _Combine = "sum",
+    combine: _Combine | None = None,
+    values: _Array | None = None,
 ) -> npt.NDArray[_OutT]: ...
 @overload
 def render(
@@ -265,7 +271,8 @@ def render(
     dtype: None = None,
     out: None = None,
     mode: Literal["binary"] = "binary",
-    combine: _Combine = "sum",
+    combine: _Combine | None = None,
+    values: _Array | None = None,
 ) -> npt.NDArray[np.uint8]: ...
 @overload
 def render(
@@ -277,7 +284,8 @@ def render(
     out: None = None,
     *,
     mode: Literal["coverage"],
-    combine: _Combine = "sum",
+    combine: _Combine | None = None,
+    values: _Array | None = None,
 ) -> npt.NDArray[np.float32]: ...
 @overload
 def render(
@@ -288,7 +296,8 @@ def render(
     dtype: _UInt8DType,
     out: None = None,
     mode: _Mode = "binary",
-    combine: _Combine = "sum",
+    combine: _Combine | None = None,
+    values: _Array | None = None,
 ) -> npt.NDArray[np.uint8]: ...
 @overload
 def render(
@@ -299,7 +308,8 @@ def render(
     dtype: _BoolDType,
     out: None = None,
     mode: Literal["binary"] = "binary",
-    combine: _Combine = "sum",
+    combine: _Combine | None = None,
+    values: _Array | None = None,
 ) -> npt.NDArray[np.bool_]: ...
 @overload
 def render(  # type: ignore[overload-overlap]  # np.float32 and np.float64 are not @final
@@ -310,7 +320,8 @@ def render(  # type: ignore[overload-overlap]  # np.float32 and np.float64 are n
     dtype: _Float32DType,
     out: None = None,
     mode: _Mode = "binary",
-    combine: _Combine = "sum",
+    combine: _Combine | None = None,
+    values: _Array | None = None,
 ) -> npt.NDArray[np.float32]: ...
 @overload
 def render(
@@ -321,7 +332,8 @@ def render(
     dtype: _Float64DType,
     out: None = None,
     mode: _Mode = "binary",
-    combine: _Combine = "sum",
+    combine: _Combine | None = None,
+    values: _Array | None = None,
 ) -> npt.NDArray[np.float64]: ...
 @overload
 def render(
@@ -332,7 +344,8 @@ def render(
     dtype: npt.DTypeLike | None = None,
     out: npt.NDArray[Any] | None = None,
     mode: _Mode = "binary",
-    combine: _Combine = "sum",
+    combine: _Combine | None = None,
+    values: _Array | None = None,
 ) -> npt.NDArray[Any]: ...
 @overload
 def render_batch(

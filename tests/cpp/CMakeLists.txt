@@ -25,6 +25,7 @@ add_executable(planview_tests
                test_front_depth.cpp
                test_metrics.cpp
                test_coverage.cpp
+               test_values.cpp
                test_layers.cpp)
 target_link_libraries(planview_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
 planview_warnings(planview_tests)
