@@ -143,3 +143,26 @@ def test_dataloader_with_two_workers(method):
         pytest.skip(f"no {method} start method here")
     context = multiprocessing.get_context(method)
     run_loader(num_workers=2, multiprocessing_context=context, timeout=120)
+
+
+def test_workers_render_on_one_thread(monkeypatch):
+    if "fork" not in multiprocessing.get_all_start_methods():
+        pytest.skip("no fork start method here")
+    from planview import spec as spec_module
+    from torch.utils.data import get_worker_info
+
+    context = multiprocessing.get_context("fork")
+    in_workers = context.Value("i", 0)  # shared with the forked workers
+    real = spec_module.render_batch
+
+    def checking(*args, **kwargs):
+        threads = args[8]
+        if get_worker_info() is None or threads != 1:
+            raise AssertionError(f"rendered on {threads} threads, worker info {get_worker_info()}")
+        with in_workers.get_lock():
+            in_workers.value += 1
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(spec_module, "render_batch", checking)  # inherited by the forked workers
+    run_loader(num_workers=2, multiprocessing_context=context, timeout=120)
+    assert in_workers.value == 3
