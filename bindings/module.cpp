@@ -10,4 +10,5 @@ PYBIND11_MODULE(_core, m) {
   planview::bindings::bind_raster(m);
   planview::bindings::bind_metrics(m);
   planview::bindings::bind_front_depth(m);
+  planview::bindings::bind_layers(m);
 }

@@ -376,6 +376,17 @@ TEST_CASE("layers: draw_polyline: hand cases, values and single points", "[layer
     CHECK(picture(img, 8) == std::vector<std::string>{"........", ".....#..", ".....#..", ".....#..", ".....#..",
                                                       ".#####..", "........", "........"});
   }
+  // Axis-aligned segments are exact: (1, 2) -> (5, 2) -> (5, 6), thickness 1, every edge on pixel
+  // centres. Segment 0 is X in [0.5, 5.5], Y in [1.5, 2.5]: columns 0..4 (X 0.5 left edge in, 5.5
+  // right edge out) of row 5 (Y 2.5 top edge in; Y 1.5 bottom edge out). Segment 1 is X in
+  // [4.5, 5.5], Y in [1.5, 6.5]: column 4 of rows 1..5.
+  {
+    const std::vector<double> xy = {1.0, 2.0, 5.0, 2.0, 5.0, 6.0};
+    std::vector<std::uint8_t> img(64, 0);
+    planview::draw_polyline(xy.data(), 3, 1.0, g.pg(), std::uint8_t(1), img.data());
+    CHECK(picture(img, 8) == std::vector<std::string>{"........", "....#...", "....#...", "....#...", "....#...",
+                                                      "#####...", "........", "........"});
+  }
   // Per-vertex values: segment i gets max(v_i, v_i+1); overlaps take the max.
   // (0.2, 6.2) -> (4.2, 6.2) -> (4.2, 0.2), thickness 1: segment 0 is X in [-0.3, 4.7], Y in
   // [5.7, 6.7]: columns 0..4 of row 1, value max(0.25, 0.5) = 0.5; segment 1 is X in [3.7, 4.7],

@@ -11,7 +11,9 @@
 //
 // Zero-length segments (repeated vertices) are skipped; a polyline with no segment
 // of nonzero length (one vertex, or all vertices equal) draws one axis-aligned
-// square of side `thickness` around its first vertex. Pixels are composited by
+// square of side `thickness` around its first vertex. Horizontal and vertical
+// segments are drawn as yaw-0 boxes, so their edges are exactly axis-aligned and a
+// centre exactly on one follows the top-left rule exactly. Pixels are composited by
 // max, out = max(out, value); with per-vertex values segment i gets
 // max(values[i], values[i + 1]), which for values increasing along the line (the
 // ego history, oldest first) is the value of its newer endpoint. No heap allocation.
@@ -74,8 +76,13 @@ void draw_polyline_unchecked(const T* xy_m2, std::size_t m, T thickness, const G
     const T dx = x1 - x0, dy = y1 - y0;
     if (dx == T(0) && dy == T(0)) continue;
     any = true;
-    // The box's length axis is R(yaw) (0, 1) = (-sin yaw, cos yaw): along (dx, dy).
-    const Box<T> box{x0 + dx / T(2), y0 + dy / T(2), std::atan2(-dx, dy), std::hypot(dx, dy) + thickness, thickness};
+    // The box's length axis is R(yaw) (0, 1) = (-sin yaw, cos yaw): along (dx, dy). Axis-aligned
+    // segments take yaw 0 exactly (length and width swapped for a horizontal one), so that their
+    // edges are exactly axis-aligned and ties follow the top-left rule exactly.
+    const T cx = x0 + dx / T(2), cy = y0 + dy / T(2);
+    const Box<T> box = dx == T(0)   ? Box<T>{cx, cy, T(0), std::abs(dy) + thickness, thickness}
+                       : dy == T(0) ? Box<T>{cx, cy, T(0), thickness, std::abs(dx) + thickness}
+                                    : Box<T>{cx, cy, std::atan2(-dx, dy), std::hypot(dx, dy) + thickness, thickness};
     const BoxSpans<T> s = setup_box_spans(box, g);
     if (s.empty()) continue;
     Out v = value;
