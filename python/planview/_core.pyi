@@ -440,3 +440,88 @@ def render_front_depth(
     the image; a box with u1 <= u0 or v1 <= v0 covers nothing. Where boxes overlap the smallest
     depth wins. The GIL is released while rendering. Bad input raises ValueError or TypeError
     naming the argument before anything is written."""
+
+# --- raster/polygon.hpp, raster/polyline.hpp (bindings/layers.cpp) -----------
+
+def render_polygons(
+    polygons: _Array,
+    channels: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    value: _Float = 1.0,
+    out: npt.NDArray[Any] | None = None,
+    dtype: npt.DTypeLike | None = None,
+) -> npt.NDArray[Any]:
+    """Fill simple polygons (map layers: road areas, crosswalks) into a (num_classes, H, W) array.
+
+    polygons: a list of K (M_i, 2) arrays of plan (X, Y) vertices in metres, convex or concave,
+    either orientation, implicitly closed (repeating the first vertex is harmless), finite.
+    channels: (K,) integer channel ids in [0, num_classes). grid: a PlanGrid.
+    value: the number drawn (default 1); uint8 stores round(value), which must lie in [0, 255],
+    bool stores value != 0. dtype: uint8 (the default), bool, float32 or float64.
+    out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype. It is
+    drawn into, NOT zeroed, so layers compose with render()'s output; it is returned. Without
+    out a zeroed array is created.
+
+    A pixel is drawn when its centre lies inside the polygon; a centre exactly on an edge follows
+    the top-left rule (left and top edges in, right and bottom edges out), as for boxes.
+    Polygons with fewer than 3 vertices or no area draw nothing. Pixels are composited by max:
+    pixel = max(pixel, value). The GIL is released while drawing. Bad input raises ValueError or
+    TypeError naming the argument before anything is written."""
+
+def render_polylines(
+    polylines: _Array,
+    channels: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    thickness: _Array,
+    values: _Array | None = None,
+    out: npt.NDArray[Any] | None = None,
+    dtype: npt.DTypeLike | None = None,
+) -> npt.NDArray[Any]:
+    """Draw polylines of a given thickness (map layers: lane lines) into a (num_classes, H, W) array.
+
+    polylines: a list of K (M_i, 2) arrays of plan (X, Y) vertices in metres, finite.
+    channels: (K,) integer channel ids in [0, num_classes). grid: a PlanGrid.
+    thickness: the line width in metres, > 0: one number, or (K,) one per polyline.
+    values: None (every polyline drawn with 1) or a list of K (M_i,) arrays, one value per vertex:
+    segment j of polyline i gets max(values[i][j], values[i][j + 1]). uint8 stores round(value),
+    which must lie in [0, 255]; bool stores value != 0.
+    dtype: uint8 (the default without values), bool, float32 (the default with values) or
+    float64. out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype.
+    It is drawn into, NOT zeroed, so layers compose with render()'s output; it is returned.
+    Without out a zeroed array is created.
+
+    A polyline is the union of its segments' rectangles with square caps: segment (p, q) is the
+    box of width thickness around the segment extended by thickness / 2 beyond p and q, which
+    closes every joint. A pixel is drawn when its centre lies in one (top-left rule on edges).
+    Zero-length segments are skipped; a polyline of a single point (or all points equal) draws
+    an axis-aligned square of side thickness. Pixels are composited by max. The GIL is released
+    while drawing. Bad input raises ValueError or TypeError naming the argument before anything
+    is written."""
+
+def render_history(
+    poses: _Array,
+    grid: PlanGrid,
+    channel: SupportsIndex,
+    num_classes: SupportsIndex,
+    thickness: _Float,
+    fade: bool | np.bool_ = True,
+    out: npt.NDArray[Any] | None = None,
+) -> npt.NDArray[Any]:
+    """Draw the ego's history, past poses as a polyline, into channel `channel` of a
+    (num_classes, H, W) array.
+
+    poses: (T, 2) of plan (X, Y) or (T, 3) of (X, Y, yaw) in the grid's frame (yaw is ignored),
+    oldest first, newest last, finite. grid: a PlanGrid. channel: in [0, num_classes).
+    thickness: the line width in metres, > 0.
+    fade=True: pose i of T gets the value (i + 1) / T, 1 at the newest decreasing linearly to
+    1 / T at the oldest, and segment i (poses i, i + 1) the value of its newer pose, (i + 2) / T;
+    a single pose draws a square with value 1. fade=False draws every segment with 1.
+    out: optional C-contiguous writable (num_classes, H, W) array (float32 or float64 when fading;
+    uint8 and bool only with fade=False). It is drawn into, NOT zeroed, by max; it is returned.
+    Without out a zeroed float32 array is created.
+
+    The line is drawn as render_polylines draws one: square caps, centre rule, top-left rule.
+    The GIL is released while drawing. Bad input raises ValueError or TypeError naming the
+    argument before anything is written."""
