@@ -10,6 +10,9 @@ need_apt=()
 [ -f /usr/include/eigen3/Eigen/Core ] || need_apt+=(libeigen3-dev)
 [ -f /usr/include/benchmark/benchmark.h ] || need_apt+=(libbenchmark-dev)
 command -v ninja >/dev/null 2>&1 || need_apt+=(ninja-build)
+# clang with libFuzzer and its sanitizer runtimes, for tools/fuzz.sh
+command -v clang++-14 >/dev/null 2>&1 || need_apt+=(clang-14)
+[ -d /usr/lib/llvm-14/lib/clang/14.0.6/lib/linux ] || need_apt+=(libclang-rt-14-dev)
 if [ ${#need_apt[@]} -gt 0 ]; then
   if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "install-test-deps: apt-get install ${need_apt[*]}"

@@ -43,3 +43,19 @@ def test_outputs_larger_than_memory_are_refused_before_allocating():
         pv.render(np.zeros((0, 5)), np.zeros(0, int), grid, 2**20, dtype=np.float64)
     with pytest.raises(ValueError, match="num_classes, grid"):
         pv.render_batch(np.zeros((0, 5)), np.zeros(0, int), np.zeros(0, int), 2**20, grid, 16)
+
+
+def test_coverage_of_boxes_far_larger_than_the_grid():
+    # Regression (found by fuzz/fuzz_render.cpp): corners 1e144 m away cancelled the area of
+    # every pixel to 0. A 1e144 m square over the grid covers each pixel wholly; a box whose
+    # left edge is at X = 0.3 m and which extends 1e6 m right and 1e144 m up and down covers
+    # the pixels right of 0.3 wholly and the pixel [0.25, 0.375) by (0.375 - 0.3) / 0.125 = 0.6.
+    grid = pv.PlanGrid()
+    huge = pv.render([[0.0, 32.0, 0.3, 1e144, 1e144]], [0], grid, 1, mode="coverage", dtype=np.float64)
+    np.testing.assert_allclose(huge, 1.0, atol=1e-12)
+    edge = pv.render([[0.3 + 5e5, 32.0, 0.0, 1e144, 1e6]], [0], grid, 1, mode="coverage", dtype=np.float64)[0]
+    column = (0.25 + 32) / 0.125  # 258
+    assert column == 258
+    np.testing.assert_allclose(edge[:, :258], 0.0, atol=1e-12)
+    np.testing.assert_allclose(edge[:, 258], 0.6, atol=1e-9)
+    np.testing.assert_allclose(edge[:, 259:], 1.0, atol=1e-12)

@@ -79,13 +79,32 @@ template <typename T>
 CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
   CoverageQuad q;
   const double x = double(box.x), y = double(box.y);
-  const double hw = double(box.width) / 2, hl = double(box.length) / 2;
+  double hw = double(box.width) / 2, hl = double(box.length) / 2;
   const double radius = hw + hl;
   if (!(x + radius > g.x0 && x - radius < g.x1 && y + radius > g.y0 && y - radius < g.y1)) return q;
   double sn, cs;
   fast_sincos(double(box.yaw), sn, cs);
+  // A box far larger than the grid is cut down to its part within the grid's
+  // circumscribed disc (the same intersection with the grid): corners ~1e100 px away
+  // would otherwise cancel every pixel's area away. Boxes within the disc are unchanged.
+  double cx = x, cy = y;
+  {
+    const double gx = 0.5 * (g.x0 + g.x1), gy = 0.5 * (g.y0 + g.y1);
+    const double disc = 0.5 * std::hypot(g.x1 - g.x0, g.y1 - g.y0) * (1 + 1e-9) + 1e-300;
+    const double s_c = cs * (x - gx) + sn * (y - gy), t_c = -sn * (x - gx) + cs * (y - gy);
+    if (std::abs(s_c) + hw > disc || std::abs(t_c) + hl > disc) {
+      const double s0 = std::max(s_c - hw, -disc), s1 = std::min(s_c + hw, disc);
+      const double t0 = std::max(t_c - hl, -disc), t1 = std::min(t_c + hl, disc);
+      if (!(s0 < s1 && t0 < t1)) return q;  // misses the disc, hence the grid
+      const double sm = 0.5 * (s0 + s1), tm = 0.5 * (t0 + t1);
+      cx = gx + cs * sm - sn * tm;
+      cy = gy + sn * sm + cs * tm;
+      hw = 0.5 * (s1 - s0);
+      hl = 0.5 * (t1 - t0);
+    }
+  }
   // Corners relative to the centre first: no cancellation for small boxes far from the origin.
-  const double uc = (x - g.x0) / g.sx, vc = (g.y1 - y) / g.sy;
+  const double uc = (cx - g.x0) / g.sx, vc = (g.y1 - cy) / g.sy;
   const double a[4] = {hw, -hw, -hw, hw}, b[4] = {hl, hl, -hl, -hl};
   double vmin = 0, vmax = 0;
   for (int k = 0; k < 4; ++k) {

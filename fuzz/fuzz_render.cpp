@@ -1,0 +1,113 @@
+// libFuzzer target: the box rasterizers on arbitrary grids, boxes, class ids and values.
+// Oracles: no crash, no sanitizer report, nothing written outside the buffer (guard
+// bytes around it), the output untouched when the input is refused, and every SIMD
+// backend bit-identical to render_boxes_reference.
+#include <cstdint>
+#include <cstdlib>
+#include <stdexcept>
+#include <vector>
+
+#include "fuzz_input.hpp"
+#include "planview/planview.hpp"
+#include "planview/raster/coverage.hpp"
+
+namespace {
+
+constexpr std::size_t guard = 64;
+constexpr std::uint8_t sentinel = 0xA5;
+
+template <typename Out>
+struct Buffer {
+  std::vector<unsigned char> bytes;
+  std::size_t count;
+  explicit Buffer(std::size_t n) : bytes(2 * guard + n * sizeof(Out), sentinel), count(n) {}
+  Out* data() { return reinterpret_cast<Out*>(bytes.data() + guard); }
+  void check_guards() const {
+    for (std::size_t i = 0; i < guard; ++i)
+      if (bytes[i] != sentinel || bytes[bytes.size() - 1 - i] != sentinel) __builtin_trap();
+  }
+  bool untouched() const {
+    for (unsigned char b : bytes)
+      if (b != sentinel) return false;
+    return true;
+  }
+};
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  planview_fuzz::Input in(data, size);
+  const std::int64_t h = in.in_range(1, 96), w = in.in_range(1, 96);
+  const double x0 = in.any_double(64), x1 = in.any_double(64), y0 = in.any_double(64), y1 = in.any_double(64);
+  const int num_classes = static_cast<int>(in.in_range(0, 3));  // 0 is invalid on purpose
+  const std::size_t n = static_cast<std::size_t>(in.in_range(0, 40));
+  std::vector<double> boxes(5 * n), values(n);
+  std::vector<std::int32_t> classes(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int j = 0; j < 5; ++j) boxes[5 * i + j] = in.any_double(j == 2 ? 8 : 40);
+    classes[i] = (in.byte() & 7) == 0 ? in.raw_int32() : static_cast<std::int32_t>(in.in_range(0, 3));
+    values[i] = (in.byte() & 3) == 0 ? in.raw_double() : static_cast<double>(in.in_range(0, 255));
+  }
+
+  planview::PlanGrid<double> grid;
+  try {
+    grid = planview::PlanGrid<double>(h, w, x0, x1, y0, y1);
+  } catch (const std::invalid_argument&) {
+    return 0;  // refused grids: nothing to draw
+  }
+  const std::size_t count =
+      static_cast<std::size_t>(grid.num_pixels()) * static_cast<std::size_t>(num_classes > 0 ? num_classes : 1);
+
+  Buffer<std::uint8_t> reference(count);
+  bool valid = true;
+  try {
+    planview::render_boxes_reference(boxes.data(), classes.data(), n, grid, num_classes, reference.data());
+  } catch (const std::invalid_argument&) {
+    valid = false;
+    if (!reference.untouched()) __builtin_trap();
+  }
+  reference.check_guards();
+
+  for (planview::SimdBackend backend : planview::supported_simd_backends()) {
+    Buffer<std::uint8_t> out(count);
+    try {
+      planview::render_boxes(backend, boxes.data(), classes.data(), n, grid, num_classes, out.data());
+      if (!valid) __builtin_trap();  // accepted what the reference refused
+      for (std::size_t i = 0; i < count; ++i)
+        if (out.data()[i] != reference.data()[i]) __builtin_trap();  // backends must agree bit for bit
+    } catch (const std::invalid_argument&) {
+      if (valid || !out.untouched()) __builtin_trap();
+    }
+    out.check_guards();
+  }
+
+  {  // exact coverage, float
+    Buffer<float> out(count);
+    try {
+      planview::render_coverage(boxes.data(), classes.data(), n, grid, num_classes, out.data(),
+                                (n & 1) ? planview::CoverageCombine::max : planview::CoverageCombine::sum);
+      for (std::size_t i = 0; i < count; ++i) {
+        const float v = out.data()[i];
+        if (!(v >= 0.0f && v <= 1.0f)) __builtin_trap();           // coverage is a fraction
+        if (reference.data()[i] && !(v > 0.0f)) __builtin_trap();  // a covered centre has coverage > 0
+      }
+    } catch (const std::invalid_argument&) {
+      if (!out.untouched()) __builtin_trap();
+    }
+    out.check_guards();
+  }
+
+  {  // per-box values, uint8
+    Buffer<std::uint8_t> out(count);
+    try {
+      planview::render_box_values(boxes.data(), classes.data(), values.data(), n, grid, num_classes, out.data(),
+                                  (n & 2) ? planview::ValueCombine::overwrite : planview::ValueCombine::max);
+      for (std::size_t i = 0; i < count; ++i)
+        if ((out.data()[i] != 0) && !reference.data()[i]) __builtin_trap();  // only the box pixels
+    } catch (const std::invalid_argument&) {
+      if (!out.untouched()) __builtin_trap();
+    }
+    out.check_guards();
+  }
+  return 0;
+}
