@@ -450,3 +450,105 @@ TEST_CASE("layers: history_fade_values: (i + 1) / n", "[layers]") {
   planview::history_fade_values(4, v.data());
   CHECK(v == std::vector<double>{0.25, 0.5, 0.75, 1.0});
 }
+
+namespace {
+
+/// Area of polygon (u, v) clipped to the unit square [c, c + 1] x [r, r + 1], in long double:
+/// Sutherland-Hodgman against the square's four sides, then the shoelace formula.
+LD clipped_area(const std::vector<LD>& u, const std::vector<LD>& v, LD c, LD r) {
+  std::vector<std::pair<LD, LD>> poly;
+  for (std::size_t i = 0; i < u.size(); ++i) poly.emplace_back(u[i], v[i]);
+  auto clip = [&](int axis, LD bound, bool keep_below) {
+    std::vector<std::pair<LD, LD>> out;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const auto a = poly[i], b = poly[(i + 1) % poly.size()];
+      const LD pa = axis == 0 ? a.first : a.second, pb = axis == 0 ? b.first : b.second;
+      const bool ina = keep_below ? pa <= bound : pa >= bound, inb = keep_below ? pb <= bound : pb >= bound;
+      if (ina) out.push_back(a);
+      if (ina != inb) {
+        const LD t = (bound - pa) / (pb - pa);
+        out.emplace_back(a.first + t * (b.first - a.first), a.second + t * (b.second - a.second));
+      }
+    }
+    poly = out;
+  };
+  clip(0, c, false);
+  clip(0, c + 1, true);
+  clip(1, r, false);
+  clip(1, r + 1, true);
+  LD area = 0;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const auto a = poly[i], b = poly[(i + 1) % poly.size()];
+    area += a.first * b.second - b.first * a.second;
+  }
+  return std::fabs(area) / 2;
+}
+
+template <typename T>
+void check_random_polygon_coverage() {
+  std::mt19937_64 rng(77);
+  const Grid<T> g{24, 32, T(-4), T(4), T(0), T(6)};  // 0.25 m pixels
+  std::uniform_real_distribution<double> pos(-5, 5), posy(-1, 7);
+  for (int trial = 0; trial < 60; ++trial) {
+    const std::size_t m = 3 + static_cast<std::size_t>(trial % 11);
+    const std::vector<T> xy = random_star<T>(rng, m, pos(rng), posy(rng), 0.3 + trial % 5, trial % 2 == 0);
+    std::vector<LD> u(m), v(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      g.to_pixel(xy[2 * i], xy[2 * i + 1], u[i], v[i]);
+      u[i] += 0.5L;  // pixel (r, c) is [c, c + 1] x [r, r + 1] in these units
+      v[i] += 0.5L;
+    }
+    std::vector<double> img(static_cast<std::size_t>(g.h * g.w), 0.0);
+    std::vector<std::uint8_t> img8(img.size(), 0);
+    planview::fill_polygon_coverage(xy.data(), m, g.pg(), 1.0, img.data());
+    planview::fill_polygon_coverage(xy.data(), m, g.pg(), 1.0, img8.data());
+    for (std::int64_t r = 0; r < g.h; ++r)
+      for (std::int64_t c = 0; c < g.w; ++c) {
+        const std::size_t p = static_cast<std::size_t>(r * g.w + c);
+        const LD want = clipped_area(u, v, LD(c), LD(r));
+        INFO("trial " << trial << " pixel (" << r << ", " << c << ")");
+        CHECK(std::fabs(LD(img[p]) - want) <= 1e-9L);
+        const LD scaled = 255 * want;
+        if (std::fabs(scaled - std::floor(scaled) - 0.5L) > 1e-6L) CHECK(LD(img8[p]) == std::round(scaled));
+      }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("layers: fill_polygon_coverage matches exact clipped areas", "[layers]") {
+  SECTION("double") { check_random_polygon_coverage<double>(); }
+  SECTION("float") { check_random_polygon_coverage<float>(); }
+}
+
+TEST_CASE("layers: fill_polygon_coverage hand values, max compositing and errors", "[layers]") {
+  // 1 m pixels over [0, 4) x [0, 4). The rectangle X in [0.5, 2.5], Y in [0.5, 1.5] covers
+  // half of columns 0 and 2 and all of column 1 (X 1..2), half of row 2 (Y 1..2) and of row 3
+  // (Y 0..1): areas 1/4, 1/2, 1/4 in both rows, times the value 0.8.
+  const Grid<double> g{4, 4, 0.0, 4.0, 0.0, 4.0};
+  const std::vector<double> sq = {0.5, 0.5, 2.5, 0.5, 2.5, 1.5, 0.5, 1.5};
+  std::vector<float> img(16, 0.0f);
+  img[1 * 4 + 1] = 0.9f;  // outside: kept
+  img[2 * 4 + 1] = 0.6f;  // 0.5 * 0.8 = 0.4 < 0.6: kept
+  planview::fill_polygon_coverage(sq.data(), 4, g.pg(), 0.8, img.data());
+  const std::vector<float> want = {0,    0,    0,    0,  //
+                                   0,    0.9f, 0,    0,  //
+                                   0.2f, 0.6f, 0.2f, 0,  //
+                                   0.2f, 0.4f, 0.2f, 0};
+  for (std::size_t p = 0; p < 16; ++p) CHECK(img[p] == Approx(want[p]).margin(1e-6));
+  // A polygon far larger than the grid covers every pixel fully.
+  const std::vector<double> big = {-1e4, -1e4, 1e4, -1e4, 1e4, 1e4, -1e4, 1e4};
+  std::vector<double> full(16, 0.0);
+  planview::fill_polygon_coverage(big.data(), 4, g.pg(), 1.0, full.data());
+  for (double x : full) CHECK(x == Approx(1.0).margin(1e-12));
+  // Degenerate input draws nothing; NaN throws before writing.
+  const std::vector<double> line = {0.0, 0.0, 2.0, 2.0, 4.0, 4.0};
+  std::vector<double> none(16, 0.0);
+  planview::fill_polygon_coverage(line.data(), 3, g.pg(), 1.0, none.data());
+  for (double x : none) CHECK(x == 0.0);
+  const std::vector<double> bad = {0.0, 0.0, std::numeric_limits<double>::quiet_NaN(), 1.0, 1.0, 1.0};
+  std::vector<double> keep(16, 3.0);
+  require_invalid_argument([&] { planview::fill_polygon_coverage(bad.data(), 3, g.pg(), 1.0, keep.data()); },
+                           "polygon: vertex 1 is not finite");
+  for (double x : keep) CHECK(x == 3.0);
+}

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "planview/detail/config.hpp"
@@ -76,8 +77,11 @@ struct PolygonScratch {
   std::vector<detail::PolygonEdge> edges;  // sorted by first row
   std::vector<std::size_t> active;         // indices into edges
   std::vector<double> crossings;           // of one row
+  std::vector<double> clip_a, clip_b;      // coverage mode: the polygon clipped to the grid
+  std::vector<double> accumulator;         // coverage mode: one row's signed areas, W + 2
 
-  /// Makes room for a polygon of m vertices (the only place that allocates).
+  /// Makes room for a polygon of m vertices (with the coverage buffers, the only places
+  /// that allocate).
   void reserve(std::size_t m) {
     if (edges.capacity() < m) edges.reserve(m);
     if (active.capacity() < m) active.reserve(m);
@@ -197,6 +201,203 @@ template <typename T, typename Out>
 void fill_polygon(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, Out value, Out* channel) {
   PolygonScratch scratch;
   fill_polygon(xy_m2, m, grid, value, channel, scratch);
+}
+
+namespace detail {
+
+/// Sutherland-Hodgman: the polygon `in` (interleaved u, v) clipped to the half-plane
+/// sign * (coordinate k - bound) <= 0, into `out`. Concave input may leave zero-width
+/// slivers along the boundary; they carry no area.
+inline void clip_half_plane(const std::vector<double>& in, std::vector<double>& out, int k, double bound, double sign) {
+  out.clear();
+  const std::size_t n = in.size() / 2;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = i + 1 < n ? i + 1 : 0;
+    const double* a = &in[2 * i];
+    const double* b = &in[2 * j];
+    const double da = sign * (a[k] - bound), db = sign * (b[k] - bound);
+    const bool ina = da <= 0, inb = db <= 0;
+    if (ina) {
+      out.push_back(a[0]);
+      out.push_back(a[1]);
+    }
+    if (ina != inb) {
+      const double t = da / (da - db);  // in [0, 1]
+      double p[2] = {a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])};
+      p[k] = bound;  // exactly on the boundary
+      out.push_back(p[0]);
+      out.push_back(p[1]);
+    }
+  }
+}
+
+/// Adds the signed area that the piece from x = xa to x = xb (within one row strip,
+/// 0 <= x <= W, signed height d) puts to the right of itself, font-rs style: the prefix
+/// sums of acc over the columns are then the covered areas of the cells.
+inline void accumulate_piece(double xa, double xb, double d, double* acc) {
+  const double x0 = xa < xb ? xa : xb, x1 = xa < xb ? xb : xa;
+  const double x0floor = std::floor(x0);
+  const std::int64_t x0i = static_cast<std::int64_t>(x0floor);
+  const double x1ceil = std::ceil(x1);
+  const std::int64_t x1i = static_cast<std::int64_t>(x1ceil);
+  if (x1i <= x0i + 1) {
+    const double xmf = 0.5 * (xa + xb) - x0floor;
+    acc[x0i] += d - d * xmf;
+    acc[x0i + 1] += d * xmf;
+    return;
+  }
+  const double s = 1.0 / (x1 - x0);
+  const double x0f = x0 - x0floor;
+  const double a0 = 0.5 * s * (1.0 - x0f) * (1.0 - x0f);
+  const double x1f = x1 - x1ceil + 1.0;
+  const double am = 0.5 * s * x1f * x1f;
+  acc[x0i] += d * a0;
+  if (x1i == x0i + 2) {
+    acc[x0i + 1] += d * (1.0 - a0 - am);
+  } else {
+    const double a1 = s * (1.5 - x0f);
+    acc[x0i + 1] += d * (a1 - a0);
+    for (std::int64_t xi = x0i + 2; xi < x1i - 1; ++xi) acc[xi] += d * s;
+    const double a2 = a1 + double(x1i - x0i - 3) * s;
+    acc[x1i - 1] += d * (1.0 - a2 - am);
+  }
+  acc[x1i] += d * am;
+}
+
+/// The value stored for coverage a in [0, 1] of a shape drawn with value v.
+template <typename Out>
+Out coverage_value(double a, double v) {
+  if constexpr (std::is_same<Out, std::uint8_t>::value) {
+    const double x = 255.0 * a * v;
+    return static_cast<std::uint8_t>(std::lround(x < 0 ? 0 : (x > 255 ? 255 : x)));
+  } else {
+    return static_cast<Out>(a * v);
+  }
+}
+
+/// Exact coverage of the polygon in scratch.clip_a, given in pixel units (u = (X - x0) / sx,
+/// v = (y1 - Y) / sy; pixel (r, c) is [c, c + 1] x [r, r + 1]), max-composited into channel.
+template <typename Out>
+void coverage_fill_pixel_units(std::int64_t height, std::int64_t width, double value, Out* channel,
+                               PolygonScratch& scratch) {
+  auto& a = scratch.clip_a;
+  auto& b = scratch.clip_b;
+  const double W = double(width), H = double(height);
+  clip_half_plane(a, b, 0, 0.0, -1.0);  // u >= 0
+  clip_half_plane(b, a, 0, W, 1.0);     // u <= W
+  clip_half_plane(a, b, 1, 0.0, -1.0);  // v >= 0
+  clip_half_plane(b, a, 1, H, 1.0);     // v <= H
+  const std::size_t n = a.size() / 2;
+  if (n < 3) return;
+  // Edges in these units, top endpoint first: rows floor(v_a) .. ceil(v_b) - 1 are touched.
+  auto& edges = scratch.edges;
+  edges.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = i + 1 < n ? i + 1 : 0;
+    double ua = a[2 * i], va = a[2 * i + 1], ub = a[2 * j], vb = a[2 * j + 1];
+    if (va == vb) continue;  // horizontal: no area to its right
+    const bool down = va < vb;
+    if (!down) {
+      std::swap(ua, ub);
+      std::swap(va, vb);
+    }
+    PolygonEdge e;
+    e.u_a = ua;
+    e.v_a = va;
+    e.u_b = ub;
+    e.dv = vb - va;
+    e.du = ub - ua;
+    e.slope = e.du / e.dv;
+    e.exact_slope = down;  // here: the edge's direction (the sign of its area)
+    e.first = static_cast<std::int64_t>(std::floor(va));
+    e.end = std::min<std::int64_t>(height, static_cast<std::int64_t>(std::ceil(vb)));
+    if (e.first < e.end) edges.push_back(e);
+  }
+  if (edges.empty()) return;
+  std::sort(edges.begin(), edges.end(), [](const PolygonEdge& x, const PolygonEdge& y) { return x.first < y.first; });
+  auto& acc = scratch.accumulator;
+  acc.assign(static_cast<std::size_t>(width) + 2, 0.0);
+  auto& active = scratch.active;
+  active.clear();
+  std::size_t next = 0;
+  for (std::int64_t r = edges.front().first; r < height; ++r) {
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < active.size(); ++k)
+      if (edges[active[k]].end > r) active[kept++] = active[k];
+    active.resize(kept);
+    while (next < edges.size() && edges[next].first <= r) {
+      if (edges[next].end > r) active.push_back(next);
+      ++next;
+    }
+    if (active.empty()) {
+      if (next == edges.size()) break;
+      r = edges[next].first - 1;
+      continue;
+    }
+    double lo = W, hi = 0.0;
+    for (std::size_t k : active) {
+      const PolygonEdge& e = edges[k];
+      const double v_end = e.v_a + e.dv;
+      const double top = std::max(double(r), e.v_a), bottom = std::min(double(r + 1), v_end);
+      if (!(bottom > top)) continue;
+      auto at = [&](double v) { return clamp_nan_low(v >= v_end ? e.u_b : e.u_a + (v - e.v_a) * e.slope, 0.0, W); };
+      const double xa = at(top), xb = at(bottom);
+      lo = std::min(lo, std::min(xa, xb));
+      hi = std::max(hi, std::max(xa, xb));
+      accumulate_piece(xa, xb, e.exact_slope ? bottom - top : top - bottom, acc.data());
+    }
+    if (lo > hi) continue;
+    // Right of the last piece the row's signed areas sum to zero: nothing more to write.
+    const std::int64_t c0 = static_cast<std::int64_t>(std::floor(lo));
+    const std::int64_t c1 = std::min<std::int64_t>(width + 2, static_cast<std::int64_t>(std::ceil(hi)) + 2);
+    Out* row = channel + r * width;
+    double sum = 0.0;
+    for (std::int64_t c = c0; c < c1; ++c) {
+      sum += acc[static_cast<std::size_t>(c)];
+      acc[static_cast<std::size_t>(c)] = 0.0;
+      if (c >= width) continue;
+      double cov = std::fabs(sum);
+      if (cov < 1e-12) continue;  // the rounding residue of areas that cancel
+      if (cov > 1.0 - 1e-12) cov = 1.0;
+      const Out v = coverage_value<Out>(cov, value);
+      if (row[c] < v) row[c] = v;
+    }
+  }
+}
+
+}  // namespace detail
+
+/// The coverage-mode fill_polygon: every pixel becomes max(pixel, value * a), a the exact
+/// fraction of its area inside the polygon (float and double outputs; uint8 stores
+/// round(255 * value * a); bool is not supported). The polygon is clipped to the grid
+/// (Sutherland-Hodgman) and integrated row by row with a signed-area accumulator (font-rs
+/// style): exact up to rounding, about 1e-12 for vertices within a few grid extents
+/// (residues below 1e-12 count as 0, above 1 - 1e-12 as 1). Same preconditions as
+/// fill_polygon, checked first; allocates only when scratch must grow.
+template <typename T, typename Out>
+void fill_polygon_coverage(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, double value, Out* channel,
+                           PolygonScratch& scratch) {
+  static_assert(!std::is_same<Out, bool>::value, "coverage needs a uint8, float or double output");
+  check_polygon_args(xy_m2, m, grid);
+  if (m < 3) return;
+  const double x0 = double(grid.x0), y1 = double(grid.y1);
+  const double sx = (double(grid.x1) - x0) / double(grid.width);
+  const double sy = (y1 - double(grid.y0)) / double(grid.height);
+  auto& a = scratch.clip_a;
+  a.clear();
+  for (std::size_t i = 0; i < m; ++i) {
+    a.push_back((double(xy_m2[2 * i]) - x0) / sx);
+    a.push_back((y1 - double(xy_m2[2 * i + 1])) / sy);
+  }
+  scratch.reserve(4 * m + 8);
+  detail::coverage_fill_pixel_units(grid.height, grid.width, value, channel, scratch);
+}
+
+/// fill_polygon_coverage with a scratch buffer allocated for this call.
+template <typename T, typename Out>
+void fill_polygon_coverage(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, double value, Out* channel) {
+  PolygonScratch scratch;
+  fill_polygon_coverage(xy_m2, m, grid, value, channel, scratch);
 }
 
 }  // namespace planview
