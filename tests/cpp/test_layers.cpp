@@ -552,3 +552,58 @@ TEST_CASE("layers: fill_polygon_coverage hand values, max compositing and errors
                            "polygon: vertex 1 is not finite");
   for (double x : keep) CHECK(x == 3.0);
 }
+
+TEST_CASE("layers: draw_polyline_coverage is the max of the segments' exact rectangle coverages", "[layers]") {
+  std::mt19937_64 rng(3);
+  const Grid<double> g{24, 32, -4.0, 4.0, 0.0, 6.0};  // 0.25 m pixels
+  std::uniform_real_distribution<double> px(-5, 5), py(-1, 7), th(0.1, 1.0);
+  for (int trial = 0; trial < 30; ++trial) {
+    const std::size_t m = 2 + static_cast<std::size_t>(trial % 4);
+    std::vector<double> xy, values;
+    for (std::size_t i = 0; i < m; ++i) {
+      xy.push_back(px(rng));
+      xy.push_back(py(rng));
+      values.push_back(0.1 * double(i + 1));
+    }
+    const double t = th(rng);
+    std::vector<double> img(static_cast<std::size_t>(g.h * g.w), 0.0);
+    planview::PolygonScratch scratch;
+    planview::draw_polyline_coverage(xy.data(), values.data(), m, t, g.pg(), 2.0, img.data(), scratch);
+    // Reference: each segment's rectangle from long-double corners, clipped per pixel.
+    std::vector<LD> want(img.size(), 0);
+    for (std::size_t i = 0; i + 1 < m; ++i) {
+      const LD ax = xy[2 * i], ay = xy[2 * i + 1], bx = xy[2 * i + 2], by = xy[2 * i + 3];
+      const LD len = std::hypot(bx - ax, by - ay), ux = (bx - ax) / len, uy = (by - ay) / len, h = LD(t) / 2;
+      const LD cx[4] = {ax - h * ux + h * uy, bx + h * ux + h * uy, bx + h * ux - h * uy, ax - h * ux - h * uy};
+      const LD cy[4] = {ay - h * uy - h * ux, by + h * uy - h * ux, by + h * uy + h * ux, ay - h * uy + h * ux};
+      std::vector<LD> u(4), v(4);
+      for (int k = 0; k < 4; ++k) {
+        u[static_cast<std::size_t>(k)] = (cx[k] - LD(g.x0)) * LD(g.w) / (LD(g.x1) - LD(g.x0));
+        v[static_cast<std::size_t>(k)] = (LD(g.y1) - cy[k]) * LD(g.h) / (LD(g.y1) - LD(g.y0));
+      }
+      const LD value = 2 * std::max(LD(values[i]), LD(values[i + 1]));
+      for (std::int64_t r = 0; r < g.h; ++r)
+        for (std::int64_t c = 0; c < g.w; ++c) {
+          const std::size_t p = static_cast<std::size_t>(r * g.w + c);
+          want[p] = std::max(want[p], value * clipped_area(u, v, LD(c), LD(r)));
+        }
+    }
+    for (std::size_t p = 0; p < img.size(); ++p) {
+      INFO("trial " << trial << " pixel " << p);
+      CHECK(std::fabs(LD(img[p]) - want[p]) <= 1e-9L);
+    }
+  }
+  // A single point: an axis-aligned square of side thickness, X in [0.75, 1.25] around X = 1 and
+  // Y in [2.75, 3.25] around Y = 3: four whole 0.25 m pixels.
+  const std::vector<double> pt = {1.0, 3.0};
+  std::vector<float> img(static_cast<std::size_t>(g.h * g.w), 0.0f);
+  planview::PolygonScratch scratch;
+  planview::draw_polyline_coverage(pt.data(), static_cast<const double*>(nullptr), 1, 0.5, g.pg(), 1.0, img.data(),
+                                   scratch);
+  // columns 19, 20 (X 0.75..1.0, 1.0..1.25) and rows 11, 12 (Y 3.25..3.0, 3.0..2.75)
+  float total = 0;
+  for (float x : img) total += x;
+  CHECK(total == Approx(4.0f));
+  for (std::int64_t r : {11, 12})
+    for (std::int64_t c : {19, 20}) CHECK(img[static_cast<std::size_t>(r * g.w + c)] == Approx(1.0f));
+}

@@ -19,11 +19,13 @@
 // ego history, oldest first) is the value of its newer endpoint. No heap allocation.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "planview/box.hpp"
 #include "planview/detail/config.hpp"
@@ -127,6 +129,60 @@ void draw_polyline(const T* xy_m2, const Out* values, std::size_t m, T thickness
   check_polyline_args(xy_m2, m, thickness, grid);
   if (m > 0 && values == nullptr) throw std::invalid_argument("values: null pointer with m > 0");
   detail::draw_polyline_unchecked(xy_m2, m, thickness, detail::GridSetup<T>(grid), values, Out(0), channel, grid.width);
+}
+
+/// The coverage-mode draw_polyline: each segment's square-capped rectangle (as in
+/// draw_polyline) is integrated exactly (fill_polygon_coverage), and every pixel becomes
+/// max(pixel, value_i * a_i) over the segments i, a_i the fraction of the pixel inside
+/// rectangle i. Where two segments overlap (at joints) this is the larger of their
+/// coverages, not the coverage of their union, so a pixel on a joint's edge may read a
+/// little low. values: one per vertex (segment i gets max(values[i], values[i + 1])) or
+/// null for the constant value. Out: uint8_t (round(255 * value * a)), float or double.
+/// Same preconditions as draw_polyline, checked first; allocates only when scratch grows.
+template <typename T, typename Out>
+void draw_polyline_coverage(const T* xy_m2, const double* values, std::size_t m, T thickness, const PlanGrid<T>& grid,
+                            double value, Out* channel, PolygonScratch& scratch) {
+  static_assert(!std::is_same<Out, bool>::value, "coverage needs a uint8, float or double output");
+  check_polyline_args(xy_m2, m, thickness, grid);
+  if (m == 0) return;
+  const double x0 = double(grid.x0), y1 = double(grid.y1);
+  const double sx = (double(grid.x1) - x0) / double(grid.width);
+  const double sy = (y1 - double(grid.y0)) / double(grid.height);
+  const double h = double(thickness) / 2;
+  scratch.reserve(32);
+  auto draw = [&](const double(&corners)[8], double v) {
+    auto& a = scratch.clip_a;
+    a.clear();
+    for (int k = 0; k < 4; ++k) {
+      a.push_back((corners[2 * k] - x0) / sx);
+      a.push_back((y1 - corners[2 * k + 1]) / sy);
+    }
+    detail::coverage_fill_pixel_units(grid.height, grid.width, v, channel, scratch);
+  };
+  bool any = false;
+  for (std::size_t i = 0; i + 1 < m; ++i) {
+    const double ax = double(xy_m2[2 * i]), ay = double(xy_m2[2 * i + 1]);
+    const double bx = double(xy_m2[2 * i + 2]), by = double(xy_m2[2 * i + 3]);
+    const double len = std::hypot(bx - ax, by - ay);
+    if (len == 0) continue;
+    any = true;
+    const double dx = (bx - ax) / len * h, dy = (by - ay) / len * h;  // along, length h
+    // corners: a - d - n, b + d - n, b + d + n, a - d + n with n = (-dy, dx)
+    const double corners[8] = {ax - dx + dy, ay - dy - dx, bx + dx + dy, by + dy - dx,
+                               bx + dx - dy, by + dy + dx, ax - dx - dy, ay - dy + dx};
+    draw(corners, values ? std::max(values[i], values[i + 1]) * value : value);
+  }
+  if (!any) {
+    const double ax = double(xy_m2[0]), ay = double(xy_m2[1]);
+    double v = value;
+    if (values) {
+      double best = values[0];
+      for (std::size_t i = 1; i < m; ++i) best = std::max(best, values[i]);
+      v = best * value;
+    }
+    const double corners[8] = {ax - h, ay - h, ax + h, ay - h, ax + h, ay + h, ax - h, ay + h};
+    draw(corners, v);
+  }
 }
 
 /// The fading values of an ego history of n poses, oldest first: value i is
