@@ -175,12 +175,31 @@ std::vector<int> channels_arg(const py::object& obj, std::size_t k, int num_clas
 }
 
 /// Raises ValueError naming `name` unless v can be drawn into `kind`: finite; within
-/// float32 range for float32; within [0, 255] for uint8 (stored rounded).
-void check_value(double v, OutKind kind, const std::string& name) {
+/// float32 range for float32; for uint8 within [0, 255] (stored rounded), or [0, 1] in
+/// coverage mode (stored as round(255 * v * coverage)).
+void check_value(double v, OutKind kind, const std::string& name, bool coverage) {
   if (!std::isfinite(v)) throw py::value_error(name + ": is not finite");
   if (kind == OutKind::f32 && std::fabs(v) > double(FLT_MAX)) throw py::value_error(name + ": overflows float32");
-  if (kind == OutKind::u8 && !(v >= 0.0 && v <= 255.0))
+  if (kind == OutKind::u8 && !coverage && !(v >= 0.0 && v <= 255.0))
     throw py::value_error(name + ": is outside [0, 255] (the range of a uint8 output)");
+  if (kind == OutKind::u8 && coverage && !(v >= 0.0 && v <= 1.0))
+    throw py::value_error(name + ": is outside [0, 1] (uint8 in coverage mode stores round(255 * value * coverage))");
+}
+
+/// mode='binary' (false) or 'coverage' (true).
+bool coverage_arg(const py::object& mode) {
+  if (!PyUnicode_Check(mode.ptr())) throw py::type_error("mode: expected 'binary' or 'coverage'");
+  const std::string s = mode.cast<std::string>();
+  if (s == "binary") return false;
+  if (s == "coverage") return true;
+  throw py::value_error("mode: expected 'binary' or 'coverage', got " + std::string(py::repr(mode)));
+}
+
+/// Coverage mode has no bool output: TypeError naming out or dtype.
+void check_coverage_kind(bool coverage, OutKind kind, const py::object& out) {
+  if (coverage && kind == OutKind::boolean)
+    throw py::type_error(std::string(out.is_none() ? "dtype" : "out") +
+                         ": bool is not supported by mode='coverage' (use float32, float64 or uint8)");
 }
 
 template <typename Out>
@@ -249,7 +268,7 @@ void with_out(OutKind kind, void* data, F&& f) {
 
 py::object render_polygons_py(const py::object& polygons, const py::object& channels, const py::object& grid_,
                               const py::object& num_classes_, const py::object& value_, const py::object& out,
-                              const py::object& dtype) {
+                              const py::object& dtype, const py::object& mode) {
   const std::vector<py::object> items = sequence_arg(polygons, "polygons", "(M, 2) arrays");
   std::vector<ArrayD> polys;
   polys.reserve(items.size());
@@ -259,9 +278,11 @@ py::object render_polygons_py(const py::object& polygons, const py::object& chan
   const int num_classes = num_classes_arg(num_classes_);
   const std::vector<int> ch = channels_arg(channels, polys.size(), num_classes);
   const double value = real_arg(value_, "value");
+  const bool coverage = coverage_arg(mode);
   OutKind kind;
-  py::array result = out_arg(out, dtype, grid, num_classes, OutKind::u8, kind);
-  check_value(value, kind, "value");
+  py::array result = out_arg(out, dtype, grid, num_classes, coverage ? OutKind::f32 : OutKind::u8, kind);
+  check_coverage_kind(coverage, kind, out);
+  check_value(value, kind, "value", coverage);
   for (std::size_t i = 0; i < polys.size(); ++i)  // std::invalid_argument becomes ValueError
     check_polygon_args(polys[i].data(), static_cast<std::size_t>(polys[i].shape(0)), grid,
                        "polygons[" + std::to_string(i) + "]");
@@ -270,9 +291,17 @@ py::object render_polygons_py(const py::object& polygons, const py::object& chan
     const Out v = to_out<Out>(value);
     py::gil_scoped_release release;
     PolygonScratch scratch;
-    for (std::size_t i = 0; i < polys.size(); ++i)
-      fill_polygon(polys[i].data(), static_cast<std::size_t>(polys[i].shape(0)), grid, v,
-                   dst + grid.num_pixels() * ch[i], scratch);
+    for (std::size_t i = 0; i < polys.size(); ++i) {
+      const std::size_t m = static_cast<std::size_t>(polys[i].shape(0));
+      Out* channel = dst + grid.num_pixels() * ch[i];
+      if constexpr (!std::is_same<Out, bool>::value) {
+        if (coverage) {
+          fill_polygon_coverage(polys[i].data(), m, grid, value, channel, scratch);
+          continue;
+        }
+      }
+      fill_polygon(polys[i].data(), m, grid, v, channel, scratch);
+    }
   });
   return std::move(result);
 }
@@ -297,10 +326,10 @@ std::vector<double> thickness_arg(const py::object& obj, std::size_t k) {
 }
 
 /// Draws checked polylines: with per-vertex values when `values` holds one array per
-/// polyline, with the constant 1 when it is empty.
+/// polyline, with the constant 1 when it is empty; exact coverage in coverage mode.
 void draw_polylines(OutKind kind, py::array& result, const GridD& grid, const std::vector<ArrayD>& lines,
                     const std::vector<int>& ch, const std::vector<double>& thickness,
-                    const std::vector<std::vector<double>>& values) {
+                    const std::vector<std::vector<double>>& values, bool coverage) {
   with_out(kind, result.mutable_data(), [&](auto* dst) {
     using Out = std::remove_pointer_t<decltype(dst)>;
     std::vector<std::unique_ptr<Out[]>> typed(values.size());  // not std::vector<bool>: no data()
@@ -309,9 +338,17 @@ void draw_polylines(OutKind kind, py::array& result, const GridD& grid, const st
       for (std::size_t j = 0; j < values[i].size(); ++j) typed[i][j] = to_out<Out>(values[i][j]);
     }
     py::gil_scoped_release release;
+    PolygonScratch scratch;
     for (std::size_t i = 0; i < lines.size(); ++i) {
       const std::size_t m = static_cast<std::size_t>(lines[i].shape(0));
       Out* channel = dst + grid.num_pixels() * ch[i];
+      if constexpr (!std::is_same<Out, bool>::value) {
+        if (coverage) {
+          draw_polyline_coverage(lines[i].data(), values.empty() ? nullptr : values[i].data(), m, thickness[i], grid,
+                                 1.0, channel, scratch);
+          continue;
+        }
+      }
       if (i < typed.size())
         draw_polyline(lines[i].data(), typed[i].get(), m, thickness[i], grid, channel);
       else
@@ -322,7 +359,7 @@ void draw_polylines(OutKind kind, py::array& result, const GridD& grid, const st
 
 py::object render_polylines_py(const py::object& polylines, const py::object& channels, const py::object& grid_,
                                const py::object& num_classes_, const py::object& thickness_, const py::object& values_,
-                               const py::object& out, const py::object& dtype) {
+                               const py::object& out, const py::object& dtype, const py::object& mode) {
   const std::vector<py::object> items = sequence_arg(polylines, "polylines", "(M, 2) arrays");
   std::vector<ArrayD> lines;
   lines.reserve(items.size());
@@ -346,21 +383,24 @@ py::object render_polylines_py(const py::object& polylines, const py::object& ch
       values.emplace_back(v.data(), v.data() + v.size());
     }
   }
+  const bool coverage = coverage_arg(mode);
   OutKind kind;
-  py::array result = out_arg(out, dtype, grid, num_classes, values_.is_none() ? OutKind::u8 : OutKind::f32, kind);
+  py::array result =
+      out_arg(out, dtype, grid, num_classes, values_.is_none() && !coverage ? OutKind::u8 : OutKind::f32, kind);
+  check_coverage_kind(coverage, kind, out);
   for (std::size_t i = 0; i < values.size(); ++i)
     for (std::size_t j = 0; j < values[i].size(); ++j)
-      check_value(values[i][j], kind, "values[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+      check_value(values[i][j], kind, "values[" + std::to_string(i) + "][" + std::to_string(j) + "]", coverage);
   for (std::size_t i = 0; i < lines.size(); ++i)
     check_polyline_args(lines[i].data(), static_cast<std::size_t>(lines[i].shape(0)), thickness[i], grid,
                         "polylines[" + std::to_string(i) + "]");
-  draw_polylines(kind, result, grid, lines, ch, thickness, values);
+  draw_polylines(kind, result, grid, lines, ch, thickness, values, coverage);
   return std::move(result);
 }
 
 py::object render_history_py(const py::object& poses_, const py::object& grid_, const py::object& channel_,
                              const py::object& num_classes_, const py::object& thickness_, const py::object& fade_,
-                             const py::object& out) {
+                             const py::object& out, const py::object& mode) {
   const ArrayD poses = points_arg(poses_, "poses", true);
   const GridD& grid = grid_arg(grid_);
   const int num_classes = num_classes_arg(num_classes_);
@@ -370,9 +410,11 @@ py::object render_history_py(const py::object& poses_, const py::object& grid_, 
   if (!(PyBool_Check(fade_.ptr()) || py::isinstance(fade_, py::module_::import("numpy").attr("bool_"))))
     throw py::type_error("fade: expected a bool");
   const bool fade = fade_.cast<bool>();
+  const bool coverage = coverage_arg(mode);
   OutKind kind;
   py::array result = out_arg(out, py::none(), grid, num_classes, OutKind::f32, kind);
-  if (fade && (kind == OutKind::u8 || kind == OutKind::boolean))
+  check_coverage_kind(coverage, kind, out);
+  if (fade && !coverage && (kind == OutKind::u8 || kind == OutKind::boolean))
     throw py::type_error("out: fade=True needs a float32 or float64 array (use fade=False for uint8 or bool)");
   const std::size_t n = static_cast<std::size_t>(poses.shape(0));
   check_polyline_args(poses.data(), n, thickness[0], grid, "poses");
@@ -381,7 +423,7 @@ py::object render_history_py(const py::object& poses_, const py::object& grid_, 
     values.emplace_back(n);
     history_fade_values(n, values[0].data());
   }
-  draw_polylines(kind, result, grid, {poses}, {static_cast<int>(channel)}, thickness, values);
+  draw_polylines(kind, result, grid, {poses}, {static_cast<int>(channel)}, thickness, values, coverage);
   return std::move(result);
 }
 
@@ -390,24 +432,29 @@ py::object render_history_py(const py::object& poses_, const py::object& grid_, 
 void bind_layers(py::module_& m) {
   m.def("render_polygons", &render_polygons_py, py::arg("polygons"), py::arg("channels"), py::arg("grid"),
         py::arg("num_classes"), py::arg("value") = py::float_(1.0), py::arg("out") = py::none(),
-        py::arg("dtype") = py::none(),
+        py::arg("dtype") = py::none(), py::arg("mode") = "binary",
         "Fill simple polygons (map layers: road areas, crosswalks) into a (num_classes, H, W) array.\n\n"
         "polygons: a list of K (M_i, 2) arrays of plan (X, Y) vertices in metres, convex or concave,\n"
         "either orientation, implicitly closed (repeating the first vertex is harmless), finite.\n"
         "channels: (K,) integer channel ids in [0, num_classes). grid: a PlanGrid.\n"
         "value: the number drawn (default 1); uint8 stores round(value), which must lie in [0, 255],\n"
-        "bool stores value != 0. dtype: uint8 (the default), bool, float32 or float64.\n"
+        "bool stores value != 0. dtype: uint8 (the default in binary mode), bool, float32 (the\n"
+        "default in coverage mode) or float64.\n"
         "out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype. It is\n"
         "drawn into, NOT zeroed, so layers compose with render()'s output; it is returned. Without\n"
         "out a zeroed array is created.\n\n"
         "A pixel is drawn when its centre lies inside the polygon; a centre exactly on an edge follows\n"
         "the top-left rule (left and top edges in, right and bottom edges out), as for boxes.\n"
         "Polygons with fewer than 3 vertices or no area draw nothing. Pixels are composited by max:\n"
-        "pixel = max(pixel, value). The GIL is released while drawing. Bad input raises ValueError or\n"
+        "pixel = max(pixel, value).\n"
+        "mode='coverage': pixel = max(pixel, value * a), a the exact fraction of the pixel's area inside\n"
+        "the polygon (float32, float64; uint8 stores round(255 * value * a), value in [0, 1]; bool is\n"
+        "rejected).\n\n"
+        "The GIL is released while drawing. Bad input raises ValueError or\n"
         "TypeError naming the argument before anything is written.");
   m.def("render_polylines", &render_polylines_py, py::arg("polylines"), py::arg("channels"), py::arg("grid"),
         py::arg("num_classes"), py::arg("thickness"), py::arg("values") = py::none(), py::arg("out") = py::none(),
-        py::arg("dtype") = py::none(),
+        py::arg("dtype") = py::none(), py::arg("mode") = "binary",
         "Draw polylines of a given thickness (map layers: lane lines) into a (num_classes, H, W) array.\n\n"
         "polylines: a list of K (M_i, 2) arrays of plan (X, Y) vertices in metres, finite.\n"
         "channels: (K,) integer channel ids in [0, num_classes). grid: a PlanGrid.\n"
@@ -415,19 +462,24 @@ void bind_layers(py::module_& m) {
         "values: None (every polyline drawn with 1) or a list of K (M_i,) arrays, one value per vertex:\n"
         "segment j of polyline i gets max(values[i][j], values[i][j + 1]). uint8 stores round(value),\n"
         "which must lie in [0, 255]; bool stores value != 0.\n"
-        "dtype: uint8 (the default without values), bool, float32 (the default with values) or\n"
-        "float64. out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype.\n"
+        "dtype: uint8 (the default without values in binary mode), bool, float32 (the default with\n"
+        "values or in coverage mode) or float64. out: optional C-contiguous writable (num_classes, H, W) array of a "
+        "supported dtype.\n"
         "It is drawn into, NOT zeroed, so layers compose with render()'s output; it is returned.\n"
         "Without out a zeroed array is created.\n\n"
         "A polyline is the union of its segments' rectangles with square caps: segment (p, q) is the\n"
         "box of width thickness around the segment extended by thickness / 2 beyond p and q, which\n"
         "closes every joint. A pixel is drawn when its centre lies in one (top-left rule on edges).\n"
         "Zero-length segments are skipped; a polyline of a single point (or all points equal) draws\n"
-        "an axis-aligned square of side thickness. Pixels are composited by max. The GIL is released\n"
-        "while drawing. Bad input raises ValueError or TypeError naming the argument before anything\n"
-        "is written.");
+        "an axis-aligned square of side thickness. Pixels are composited by max.\n"
+        "mode='coverage': pixel = max over segments of value * a, a the exact fraction of the pixel's\n"
+        "area inside that segment's rectangle (at a joint, the larger of two overlapping coverages,\n"
+        "not their union's); dtypes as for render_polygons.\n\n"
+        "The GIL is released while drawing. Bad input raises ValueError or TypeError naming the\n"
+        "argument before anything is written.");
   m.def("render_history", &render_history_py, py::arg("poses"), py::arg("grid"), py::arg("channel"),
         py::arg("num_classes"), py::arg("thickness"), py::arg("fade") = true, py::arg("out") = py::none(),
+        py::arg("mode") = "binary",
         "Draw the ego's history, past poses as a polyline, into channel `channel` of a\n"
         "(num_classes, H, W) array.\n\n"
         "poses: (T, 2) of plan (X, Y) or (T, 3) of (X, Y, yaw) in the grid's frame (yaw is ignored),\n"
@@ -436,10 +488,11 @@ void bind_layers(py::module_& m) {
         "fade=True: pose i of T gets the value (i + 1) / T, 1 at the newest decreasing linearly to\n"
         "1 / T at the oldest, and segment i (poses i, i + 1) the value of its newer pose, (i + 2) / T;\n"
         "a single pose draws a square with value 1. fade=False draws every segment with 1.\n"
-        "out: optional C-contiguous writable (num_classes, H, W) array (float32 or float64 when fading;\n"
-        "uint8 and bool only with fade=False). It is drawn into, NOT zeroed, by max; it is returned.\n"
-        "Without out a zeroed float32 array is created.\n\n"
-        "The line is drawn as render_polylines draws one: square caps, centre rule, top-left rule.\n"
+        "out: optional C-contiguous writable (num_classes, H, W) array (float32 or float64 when fading\n"
+        "in binary mode; uint8 and bool only with fade=False). It is drawn into, NOT zeroed, by max;\n"
+        "it is returned. Without out a zeroed float32 array is created.\n\n"
+        "The line is drawn as render_polylines draws one: square caps, centre rule, top-left rule;\n"
+        "mode='coverage' as there (uint8 then stores round(255 * value * coverage), fading included).\n"
         "The GIL is released while drawing. Bad input raises ValueError or TypeError naming the\n"
         "argument before anything is written.");
 }

@@ -451,6 +451,7 @@ def render_polygons(
     value: _Float = 1.0,
     out: npt.NDArray[Any] | None = None,
     dtype: npt.DTypeLike | None = None,
+    mode: _Mode = "binary",
 ) -> npt.NDArray[Any]:
     """Fill simple polygons (map layers: road areas, crosswalks) into a (num_classes, H, W) array.
 
@@ -458,7 +459,8 @@ def render_polygons(
     either orientation, implicitly closed (repeating the first vertex is harmless), finite.
     channels: (K,) integer channel ids in [0, num_classes). grid: a PlanGrid.
     value: the number drawn (default 1); uint8 stores round(value), which must lie in [0, 255],
-    bool stores value != 0. dtype: uint8 (the default), bool, float32 or float64.
+    bool stores value != 0. dtype: uint8 (the default in binary mode), bool, float32 (the
+    default in coverage mode) or float64.
     out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype. It is
     drawn into, NOT zeroed, so layers compose with render()'s output; it is returned. Without
     out a zeroed array is created.
@@ -466,7 +468,12 @@ def render_polygons(
     A pixel is drawn when its centre lies inside the polygon; a centre exactly on an edge follows
     the top-left rule (left and top edges in, right and bottom edges out), as for boxes.
     Polygons with fewer than 3 vertices or no area draw nothing. Pixels are composited by max:
-    pixel = max(pixel, value). The GIL is released while drawing. Bad input raises ValueError or
+    pixel = max(pixel, value).
+    mode='coverage': pixel = max(pixel, value * a), a the exact fraction of the pixel's area inside
+    the polygon (float32, float64; uint8 stores round(255 * value * a), value in [0, 1]; bool is
+    rejected).
+
+    The GIL is released while drawing. Bad input raises ValueError or
     TypeError naming the argument before anything is written."""
 
 def render_polylines(
@@ -478,6 +485,7 @@ def render_polylines(
     values: _Array | None = None,
     out: npt.NDArray[Any] | None = None,
     dtype: npt.DTypeLike | None = None,
+    mode: _Mode = "binary",
 ) -> npt.NDArray[Any]:
     """Draw polylines of a given thickness (map layers: lane lines) into a (num_classes, H, W) array.
 
@@ -487,8 +495,8 @@ def render_polylines(
     values: None (every polyline drawn with 1) or a list of K (M_i,) arrays, one value per vertex:
     segment j of polyline i gets max(values[i][j], values[i][j + 1]). uint8 stores round(value),
     which must lie in [0, 255]; bool stores value != 0.
-    dtype: uint8 (the default without values), bool, float32 (the default with values) or
-    float64. out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype.
+    dtype: uint8 (the default without values in binary mode), bool, float32 (the default with
+    values or in coverage mode) or float64. out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype.
     It is drawn into, NOT zeroed, so layers compose with render()'s output; it is returned.
     Without out a zeroed array is created.
 
@@ -496,9 +504,13 @@ def render_polylines(
     box of width thickness around the segment extended by thickness / 2 beyond p and q, which
     closes every joint. A pixel is drawn when its centre lies in one (top-left rule on edges).
     Zero-length segments are skipped; a polyline of a single point (or all points equal) draws
-    an axis-aligned square of side thickness. Pixels are composited by max. The GIL is released
-    while drawing. Bad input raises ValueError or TypeError naming the argument before anything
-    is written."""
+    an axis-aligned square of side thickness. Pixels are composited by max.
+    mode='coverage': pixel = max over segments of value * a, a the exact fraction of the pixel's
+    area inside that segment's rectangle (at a joint, the larger of two overlapping coverages,
+    not their union's); dtypes as for render_polygons.
+
+    The GIL is released while drawing. Bad input raises ValueError or TypeError naming the
+    argument before anything is written."""
 
 def render_history(
     poses: _Array,
@@ -508,6 +520,7 @@ def render_history(
     thickness: _Float,
     fade: bool | np.bool_ = True,
     out: npt.NDArray[Any] | None = None,
+    mode: _Mode = "binary",
 ) -> npt.NDArray[Any]:
     """Draw the ego's history, past poses as a polyline, into channel `channel` of a
     (num_classes, H, W) array.
@@ -518,10 +531,11 @@ def render_history(
     fade=True: pose i of T gets the value (i + 1) / T, 1 at the newest decreasing linearly to
     1 / T at the oldest, and segment i (poses i, i + 1) the value of its newer pose, (i + 2) / T;
     a single pose draws a square with value 1. fade=False draws every segment with 1.
-    out: optional C-contiguous writable (num_classes, H, W) array (float32 or float64 when fading;
-    uint8 and bool only with fade=False). It is drawn into, NOT zeroed, by max; it is returned.
-    Without out a zeroed float32 array is created.
+    out: optional C-contiguous writable (num_classes, H, W) array (float32 or float64 when fading
+    in binary mode; uint8 and bool only with fade=False). It is drawn into, NOT zeroed, by max;
+    it is returned. Without out a zeroed float32 array is created.
 
-    The line is drawn as render_polylines draws one: square caps, centre rule, top-left rule.
+    The line is drawn as render_polylines draws one: square caps, centre rule, top-left rule;
+    mode='coverage' as there (uint8 then stores round(255 * value * coverage), fading included).
     The GIL is released while drawing. Bad input raises ValueError or TypeError naming the
     argument before anything is written."""

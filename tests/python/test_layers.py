@@ -384,3 +384,69 @@ def test_exports_and_docstrings():
     for name in ("render_polygons", "render_polylines", "render_history"):
         assert name in pv.__all__
         assert getattr(pv, name).__doc__
+
+
+# --- coverage mode ----------------------------------------------------------------------------
+
+_SX = (XR[1] - XR[0]) / SIZE[1]
+_SY = (YR[1] - YR[0]) / SIZE[0]
+PIXELS = shapely.box(CX - _SX / 2, CY - _SY / 2, CX + _SX / 2, CY + _SY / 2)  # (H, W) pixel squares
+
+
+def area_fraction(shape):
+    """Fraction of each pixel's area inside a shapely geometry (shapely's intersection areas)."""
+    return shapely.area(shapely.intersection(shape, PIXELS)) / (_SX * _SY)
+
+
+@pytest.mark.parametrize("name", ["L", "U", "star", "star_clipped", "huge"])
+def test_polygon_coverage_matches_shapely_areas(name):
+    xy = SHAPES[name]
+    want = area_fraction(shapely.Polygon(xy))
+    img = pv.render_polygons([xy], [0], GRID, 1, mode="coverage")
+    assert img.dtype == np.float32
+    np.testing.assert_allclose(img[0], want, rtol=0, atol=1e-6)
+    img64 = pv.render_polygons([xy[::-1]], [0], GRID, 1, value=0.5, mode="coverage", dtype=np.float64)
+    np.testing.assert_allclose(img64[0], 0.5 * want, rtol=0, atol=1e-9)
+    img8 = pv.render_polygons([xy], [0], GRID, 1, mode="coverage", dtype=np.uint8)
+    assert np.abs(img8[0].astype(int) - np.round(255 * want)).max() <= 1
+    assert 0 < want.sum()
+
+
+def test_polyline_coverage_is_the_max_of_segment_areas():
+    xy, thickness = POLYLINES["zigzag"]
+    v = np.array([0.2, 0.4, 0.6, 0.8, 1.0])
+    seg = np.maximum(v[:-1], v[1:])
+    want = np.zeros(SIZE)
+    for rect, s in zip(segment_rects(xy, thickness), seg):
+        want = np.maximum(want, s * area_fraction(rect))
+    img = pv.render_polylines([xy], [0], GRID, 1, thickness, values=[v], mode="coverage", dtype=np.float64)
+    np.testing.assert_allclose(img[0], want, rtol=0, atol=1e-9)
+
+
+def test_history_coverage_fades():
+    poses = np.array([[-6.0, 1.0], [-3.0, 4.0], [0.5, 5.5], [3.0, 9.0]])
+    seg = np.array([2, 3, 4]) / 4
+    want = np.zeros(SIZE)
+    for rect, s in zip(segment_rects(poses, 0.6), seg):
+        want = np.maximum(want, s * area_fraction(rect))
+    img = pv.render_history(poses, GRID, 0, 1, 0.6, mode="coverage")
+    np.testing.assert_allclose(img[0], want, rtol=0, atol=1e-6)
+    out = np.zeros((1, *SIZE), np.uint8)  # uint8 is fine with fading in coverage mode
+    pv.render_history(poses, GRID, 0, 1, 0.6, mode="coverage", out=out)
+    assert np.abs(out[0].astype(int) - np.round(255 * want)).max() <= 1
+
+
+def test_coverage_mode_errors():
+    good = SHAPES["triangle"]
+    out = np.full((1, *SIZE), 7, np.uint8)
+    with pytest.raises(TypeError, match="^dtype: bool is not supported"):
+        pv.render_polygons([good], [0], GRID, 1, mode="coverage", dtype=bool)
+    with pytest.raises(TypeError, match="^out: bool is not supported"):
+        pv.render_polylines([good], [0], GRID, 1, 1.0, mode="coverage", out=np.zeros((1, *SIZE), bool))
+    with pytest.raises(ValueError, match=r"^value: is outside \[0, 1\]"):
+        pv.render_polygons([good], [0], GRID, 1, value=2.0, mode="coverage", out=out)
+    with pytest.raises(ValueError, match="^mode: expected 'binary' or 'coverage'"):
+        pv.render_polygons([good], [0], GRID, 1, mode="exact", out=out)
+    with pytest.raises(TypeError, match="^mode"):
+        pv.render_history(good, GRID, 0, 1, 1.0, mode=None, out=out)
+    assert (out == 7).all()
