@@ -42,6 +42,12 @@ target_link_libraries(planview_alloc_tests PRIVATE planview_catch_main planview:
 planview_warnings(planview_alloc_tests)
 catch_discover_tests(planview_alloc_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
 
+# The map layers' allocation test, its own executable for the same reason.
+add_executable(planview_layers_alloc_tests test_layers_alloc.cpp)
+target_link_libraries(planview_layers_alloc_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
+planview_warnings(planview_layers_alloc_tests)
+catch_discover_tests(planview_layers_alloc_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
+
 # --- Consumers: examples/cpp_consumer built three ways, with identical output -------------
 set(_pv_consumer_work "${CMAKE_CURRENT_BINARY_DIR}/consumers")
 set(_pv_consumer_script "${CMAKE_CURRENT_SOURCE_DIR}/cmake/run_consumer.cmake")
