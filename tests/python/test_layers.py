@@ -5,6 +5,8 @@ segment buffers for polylines, and fading values computed by hand."""
 from __future__ import annotations
 
 import functools
+import threading
+import time
 
 import numpy as np
 import planview as pv
@@ -450,3 +452,47 @@ def test_coverage_mode_errors():
     with pytest.raises(TypeError, match="^mode"):
         pv.render_history(good, GRID, 0, 1, 1.0, mode=None, out=out)
     assert (out == 7).all()
+
+
+def test_gil_is_released():
+    """Main-thread Python iterations during the middle half of a long render_polygons call."""
+    grid = pv.PlanGrid(size=(2048, 2048), x_range=(0, 64), y_range=(0, 64))
+    out = np.zeros((1, 2048, 2048), np.float32)
+    square = np.array([[-1.0, -1.0], [65.0, -1.0], [65.0, 65.0], [-1.0, 65.0]])
+    n = 2
+    while True:
+        t = time.perf_counter()
+        pv.render_polygons([square] * n, [0] * n, grid, 1, out=out, mode="coverage")
+        if time.perf_counter() - t >= 0.15 or n >= 1 << 10:
+            break
+        n *= 2
+    window = {}
+
+    def work():
+        window["t0"] = time.perf_counter()
+        pv.render_polygons([square] * n, [0] * n, grid, 1, out=out, mode="coverage")
+        window["t1"] = time.perf_counter()
+
+    stamps = []
+    th = threading.Thread(target=work)
+    th.start()
+    while th.is_alive():
+        stamps.append(time.perf_counter())
+        sum(range(50))
+    th.join()
+    assert (out == 1.0).all()
+    t0, t1 = window["t0"], window["t1"]
+    lo, hi = t0 + 0.25 * (t1 - t0), t1 - 0.25 * (t1 - t0)
+    assert sum(lo < s < hi for s in stamps) >= 5
+
+
+def test_polygons_as_one_3d_array():
+    squares = np.array(
+        [[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]], [[4.0, 4.0], [6.0, 4.0], [6.0, 6.0], [4.0, 6.0]]]
+    )
+    grid = pv.PlanGrid(size=(8, 8), x_range=(0, 8), y_range=(0, 8))
+    img = pv.render_polygons(squares, [0, 1], grid, 2)
+    want = np.zeros((2, 8, 8), np.uint8)
+    want[0, 6:8, 0:2] = 1  # X in [0, 2), Y in (0, 2]: rows 6, 7 (Y 1.5, 0.5)
+    want[1, 2:4, 4:6] = 1  # X in [4, 6), Y in (4, 6]: rows 2, 3 (Y 5.5, 4.5)
+    np.testing.assert_array_equal(img, want)
