@@ -5,7 +5,6 @@
 // with pv.render's output; without `out` a zeroed array is created. Every argument
 // is converted and checked, C++ preconditions included, before the GIL is released
 // and anything is written.
-#include <unistd.h>
 
 #include <cfloat>
 #include <cmath>
@@ -16,6 +15,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "arguments.hpp"
 #include "common.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/polygon.hpp"
@@ -27,64 +27,6 @@ namespace {
 
 using GridD = PlanGrid<double>;
 using ArrayD = py::array_t<double, py::array::c_style>;
-
-enum class OutKind { u8, boolean, f32, f64 };
-
-OutKind kind_of(const py::dtype& dt, const char* name) {
-  const char order = dt.byteorder();
-  const std::uint16_t probe = 1;
-  const char native = *reinterpret_cast<const unsigned char*>(&probe) == 1 ? '<' : '>';
-  if (order != '=' && order != '|' && order != native)
-    throw py::type_error(std::string(name) + ": dtype " + std::string(py::str(dt)) + " is not in native byte order");
-  const char kind = dt.kind();
-  const auto size = dt.itemsize();
-  if (kind == 'u' && size == 1) return OutKind::u8;
-  if (kind == 'b') return OutKind::boolean;
-  if (kind == 'f' && size == 4) return OutKind::f32;
-  if (kind == 'f' && size == 8) return OutKind::f64;
-  throw py::type_error(std::string(name) + ": unsupported dtype " + std::string(py::str(dt)) +
-                       " (use uint8, bool, float32 or float64)");
-}
-
-py::dtype dtype_of(OutKind k) {
-  switch (k) {
-    case OutKind::u8:
-      return py::dtype::of<std::uint8_t>();
-    case OutKind::boolean:
-      return py::dtype::of<bool>();
-    case OutKind::f32:
-      return py::dtype::of<float>();
-    default:
-      return py::dtype::of<double>();
-  }
-}
-
-OutKind dtype_arg(const py::object& dtype) {
-  py::dtype dt;
-  try {
-    dt = py::dtype::from_args(dtype);
-  } catch (py::error_already_set&) {
-    throw py::type_error("dtype: " + std::string(py::repr(dtype)) +
-                         " is not a dtype (use uint8, bool, float32 or float64)");
-  }
-  return kind_of(dt, "dtype");
-}
-
-const GridD& grid_arg(const py::object& grid) {
-  if (!py::isinstance<GridD>(grid)) throw py::type_error("grid: expected a planview.PlanGrid");
-  return grid.cast<const GridD&>();
-}
-
-std::int64_t int_arg(const py::object& obj, const char* name) {
-  if (obj.is_none() || PyBool_Check(obj.ptr()) || !PyIndex_Check(obj.ptr()))
-    throw py::type_error(std::string(name) + ": expected an integer");
-  py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(obj.ptr()));
-  if (!index) throw py::error_already_set();
-  int overflow = 0;
-  const long long v = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
-  if (overflow) throw py::value_error(std::string(name) + ": out of range");
-  return v;
-}
 
 /// A real number (Python or numpy scalar, 0-d array), not None, bool or str.
 double real_arg(const py::object& obj, const char* name) {
@@ -100,12 +42,7 @@ double real_arg(const py::object& obj, const char* name) {
   return v;
 }
 
-int num_classes_arg(const py::object& obj) {
-  const std::int64_t n = int_arg(obj, "num_classes");
-  if (n < 1) throw py::value_error("num_classes: must be >= 1");
-  if (n > (1 << 20)) throw py::value_error("num_classes: more than 2^20 channels");
-  return static_cast<int>(n);
-}
+int num_classes_arg(const py::object& obj) { return checked_num_classes(int_arg(obj, "num_classes")); }
 
 /// The i-th element of a sequence argument (a list, tuple or the first axis of an array).
 std::vector<py::object> sequence_arg(const py::object& obj, const char* name, const char* what) {
@@ -177,12 +114,12 @@ std::vector<int> channels_arg(const py::object& obj, std::size_t k, int num_clas
 /// Raises ValueError naming `name` unless v can be drawn into `kind`: finite; within
 /// float32 range for float32; for uint8 within [0, 255] (stored rounded), or [0, 1] in
 /// coverage mode (stored as round(255 * v * coverage)).
-void check_value(double v, OutKind kind, const std::string& name, bool coverage) {
+void check_value(double v, OutType kind, const std::string& name, bool coverage) {
   if (!std::isfinite(v)) throw py::value_error(name + ": is not finite");
-  if (kind == OutKind::f32 && std::fabs(v) > double(FLT_MAX)) throw py::value_error(name + ": overflows float32");
-  if (kind == OutKind::u8 && !coverage && !(v >= 0.0 && v <= 255.0))
+  if (kind == OutType::f32 && std::fabs(v) > double(FLT_MAX)) throw py::value_error(name + ": overflows float32");
+  if (kind == OutType::u8 && !coverage && !(v >= 0.0 && v <= 255.0))
     throw py::value_error(name + ": is outside [0, 255] (the range of a uint8 output)");
-  if (kind == OutKind::u8 && coverage && !(v >= 0.0 && v <= 1.0))
+  if (kind == OutType::u8 && coverage && !(v >= 0.0 && v <= 1.0))
     throw py::value_error(name + ": is outside [0, 1] (uint8 in coverage mode stores round(255 * value * coverage))");
 }
 
@@ -196,8 +133,8 @@ bool coverage_arg(const py::object& mode) {
 }
 
 /// Coverage mode has no bool output: TypeError naming out or dtype.
-void check_coverage_kind(bool coverage, OutKind kind, const py::object& out) {
-  if (coverage && kind == OutKind::boolean)
+void check_coverage_kind(bool coverage, OutType kind, const py::object& out) {
+  if (coverage && kind == OutType::boolean)
     throw py::type_error(std::string(out.is_none() ? "dtype" : "out") +
                          ": bool is not supported by mode='coverage' (use float32, float64 or uint8)");
 }
@@ -213,55 +150,27 @@ Out to_out(double v) {
   }
 }
 
-std::int64_t physical_memory_bytes() {
-#if defined(_SC_PHYS_PAGES) && defined(_SC_PAGESIZE)
-  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
-  if (pages > 0 && page > 0) return std::int64_t(pages) * std::int64_t(page);
-#endif
-  return std::int64_t(1) << 46;
-}
-
 /// The output: the caller's `out` after checks (drawn into, not zeroed), or a new
 /// zeroed array of `dtype` (or `fallback`).
-py::array out_arg(const py::object& out, const py::object& dtype, const GridD& grid, int num_classes, OutKind fallback,
-                  OutKind& kind) {
-  const std::vector<py::ssize_t> shape = {num_classes, grid.height, grid.width};
-  if (out.is_none()) {
-    kind = dtype.is_none() ? fallback : dtype_arg(dtype);
-    const std::int64_t elem = kind == OutKind::f64 ? 8 : kind == OutKind::f32 ? 4 : 1;
-    if (grid.num_pixels() > physical_memory_bytes() / elem / num_classes)
-      throw py::value_error("num_classes, grid: the output would not fit in this machine's memory");
-    py::array arr(dtype_of(kind), shape);
-    std::memset(arr.mutable_data(), 0, static_cast<std::size_t>(arr.nbytes()));
-    return arr;
-  }
-  if (!py::isinstance<py::array>(out))
-    throw py::type_error("out: expected a numpy array (use tensor.numpy() for a torch tensor)");
-  py::array arr = py::reinterpret_borrow<py::array>(out);
-  kind = kind_of(arr.dtype(), "out");
-  if (!dtype.is_none() && dtype_arg(dtype) != kind)
-    throw py::type_error("out: dtype " + std::string(py::str(arr.dtype())) + " differs from the dtype argument");
-  bool same = arr.ndim() == 3;
-  for (int i = 0; same && i < 3; ++i) same = arr.shape(i) == shape[static_cast<std::size_t>(i)];
-  if (!same)
-    throw py::value_error("out: expected shape (" + std::to_string(num_classes) + ", " + std::to_string(grid.height) +
-                          ", " + std::to_string(grid.width) + ")");
-  if (!(arr.flags() & py::array::c_style)) throw py::value_error("out: must be C-contiguous");
-  if (!arr.writeable()) throw py::value_error("out: is read-only");
+py::array out_arg(const py::object& out, const py::object& dtype, const GridD& grid, int num_classes, OutType fallback,
+                  OutType& kind) {
+  if (out.is_none()) check_output_size(1, num_classes, grid, dtype.is_none() ? fallback : dtype_arg(dtype));
+  py::array arr = prepare_out(out, dtype, {num_classes, grid.height, grid.width}, kind, fallback);
+  if (out.is_none()) std::memset(arr.mutable_data(), 0, static_cast<std::size_t>(arr.nbytes()));
   return arr;
 }
 
 /// Calls f with the typed output pointer.
 template <typename F>
-void with_out(OutKind kind, void* data, F&& f) {
+void with_out(OutType kind, void* data, F&& f) {
   switch (kind) {
-    case OutKind::u8:
+    case OutType::u8:
       return f(static_cast<std::uint8_t*>(data));
-    case OutKind::boolean:
+    case OutType::boolean:
       return f(static_cast<bool*>(data));
-    case OutKind::f32:
+    case OutType::f32:
       return f(static_cast<float*>(data));
-    case OutKind::f64:
+    case OutType::f64:
       return f(static_cast<double*>(data));
   }
 }
@@ -279,8 +188,8 @@ py::object render_polygons_py(const py::object& polygons, const py::object& chan
   const std::vector<int> ch = channels_arg(channels, polys.size(), num_classes);
   const double value = real_arg(value_, "value");
   const bool coverage = coverage_arg(mode);
-  OutKind kind;
-  py::array result = out_arg(out, dtype, grid, num_classes, coverage ? OutKind::f32 : OutKind::u8, kind);
+  OutType kind;
+  py::array result = out_arg(out, dtype, grid, num_classes, coverage ? OutType::f32 : OutType::u8, kind);
   check_coverage_kind(coverage, kind, out);
   check_value(value, kind, "value", coverage);
   for (std::size_t i = 0; i < polys.size(); ++i)  // std::invalid_argument becomes ValueError
@@ -327,7 +236,7 @@ std::vector<double> thickness_arg(const py::object& obj, std::size_t k) {
 
 /// Draws checked polylines: with per-vertex values when `values` holds one array per
 /// polyline, with the constant 1 when it is empty; exact coverage in coverage mode.
-void draw_polylines(OutKind kind, py::array& result, const GridD& grid, const std::vector<ArrayD>& lines,
+void draw_polylines(OutType kind, py::array& result, const GridD& grid, const std::vector<ArrayD>& lines,
                     const std::vector<int>& ch, const std::vector<double>& thickness,
                     const std::vector<std::vector<double>>& values, bool coverage) {
   with_out(kind, result.mutable_data(), [&](auto* dst) {
@@ -384,9 +293,9 @@ py::object render_polylines_py(const py::object& polylines, const py::object& ch
     }
   }
   const bool coverage = coverage_arg(mode);
-  OutKind kind;
+  OutType kind;
   py::array result =
-      out_arg(out, dtype, grid, num_classes, values_.is_none() && !coverage ? OutKind::u8 : OutKind::f32, kind);
+      out_arg(out, dtype, grid, num_classes, values_.is_none() && !coverage ? OutType::u8 : OutType::f32, kind);
   check_coverage_kind(coverage, kind, out);
   for (std::size_t i = 0; i < values.size(); ++i)
     for (std::size_t j = 0; j < values[i].size(); ++j)
@@ -411,10 +320,10 @@ py::object render_history_py(const py::object& poses_, const py::object& grid_, 
     throw py::type_error("fade: expected a bool");
   const bool fade = fade_.cast<bool>();
   const bool coverage = coverage_arg(mode);
-  OutKind kind;
-  py::array result = out_arg(out, py::none(), grid, num_classes, OutKind::f32, kind);
+  OutType kind;
+  py::array result = out_arg(out, py::none(), grid, num_classes, OutType::f32, kind);
   check_coverage_kind(coverage, kind, out);
-  if (fade && !coverage && (kind == OutKind::u8 || kind == OutKind::boolean))
+  if (fade && !coverage && (kind == OutType::u8 || kind == OutType::boolean))
     throw py::type_error("out: fade=True needs a float32 or float64 array (use fade=False for uint8 or bool)");
   const std::size_t n = static_cast<std::size_t>(poses.shape(0));
   check_polyline_args(poses.data(), n, thickness[0], grid, "poses");

@@ -10,6 +10,8 @@
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/batch.hpp"
 #include "planview/raster/front_depth.hpp"
+#include "planview/raster/polygon.hpp"
+#include "planview/raster/polyline.hpp"
 #include "planview/raster/render.hpp"
 #include "planview/raster/values.hpp"
 #include "planview/version.hpp"

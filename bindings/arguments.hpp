@@ -1,0 +1,129 @@
+// Argument and output-buffer helpers shared by the rendering bindings (raster.cpp,
+// layers.cpp): output dtypes, the `out` checks, memory limits, grid and integer
+// arguments. Each raises ValueError or TypeError naming the argument.
+#pragma once
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "planview/grid.hpp"
+
+namespace planview::bindings {
+
+/// The output element types the renderers write.
+enum class OutType { u8, boolean, f32, f64 };
+
+inline OutType out_type_of(const py::dtype& dt, const char* name) {
+  const char kind = dt.kind();
+  const char order = dt.byteorder();  // '=' native, '|' not applicable, '<' or '>' explicit
+  const std::uint16_t probe = 1;
+  const char native = *reinterpret_cast<const unsigned char*>(&probe) == 1 ? '<' : '>';
+  if (order != '=' && order != '|' && order != native)
+    throw py::type_error(std::string(name) + ": dtype " + std::string(py::str(dt)) +
+                         " is not in native byte order");
+  const auto size = dt.itemsize();
+  if (kind == 'u' && size == 1) return OutType::u8;
+  if (kind == 'b') return OutType::boolean;
+  if (kind == 'f' && size == 4) return OutType::f32;
+  if (kind == 'f' && size == 8) return OutType::f64;
+  throw py::type_error(std::string(name) + ": unsupported dtype " + std::string(py::str(dt)) +
+                       " (use uint8, bool, float32 or float64)");
+}
+
+inline py::dtype dtype_of(OutType t) {
+  switch (t) {
+    case OutType::u8: return py::dtype::of<std::uint8_t>();
+    case OutType::boolean: return py::dtype::of<bool>();
+    case OutType::f32: return py::dtype::of<float>();
+    default: return py::dtype::of<double>();
+  }
+}
+
+inline std::string shape_text(const std::vector<py::ssize_t>& shape) {
+  std::string s = "(";
+  for (std::size_t i = 0; i < shape.size(); ++i) s += std::to_string(shape[i]) + (i + 1 < shape.size() ? ", " : "");
+  return s + ")";
+}
+
+/// The dtype argument as an output type; TypeError naming `dtype` for anything else.
+inline OutType dtype_arg(const py::object& dtype) {
+  py::dtype dt;
+  try {
+    dt = py::dtype::from_args(dtype);
+  } catch (py::error_already_set&) {
+    throw py::type_error("dtype: " + std::string(py::repr(dtype)) + " is not a dtype (use uint8, bool, float32 or float64)");
+  }
+  return out_type_of(dt, "dtype");
+}
+
+/// The output array: the caller's `out` after checks, or a new one (of `fallback`
+/// when no dtype is given).
+inline py::array prepare_out(const py::object& out, const py::object& dtype, const std::vector<py::ssize_t>& shape,
+                      OutType& type, OutType fallback = OutType::u8) {
+  if (out.is_none()) {
+    type = dtype.is_none() ? fallback : dtype_arg(dtype);
+    return py::array(dtype_of(type), shape);
+  }
+  if (!py::isinstance<py::array>(out))
+    throw py::type_error("out: expected a numpy array (use tensor.numpy() for a torch tensor)");
+  py::array arr = py::reinterpret_borrow<py::array>(out);
+  type = out_type_of(arr.dtype(), "out");
+  if (!dtype.is_none() && dtype_arg(dtype) != type)
+    throw py::type_error("out: dtype " + std::string(py::str(arr.dtype())) + " differs from the dtype argument");
+  bool same = static_cast<std::size_t>(arr.ndim()) == shape.size();
+  for (std::size_t i = 0; same && i < shape.size(); ++i) same = arr.shape(i) == shape[i];
+  if (!same) throw py::value_error("out: expected shape " + shape_text(shape));
+  if (!(arr.flags() & py::array::c_style)) throw py::value_error("out: must be C-contiguous");
+  if (!arr.writeable()) throw py::value_error("out: is read-only");
+  return arr;
+}
+
+inline int checked_num_classes(std::int64_t num_classes) {
+  if (num_classes < 1) throw py::value_error("num_classes: must be >= 1");
+  if (num_classes > (1 << 20)) throw py::value_error("num_classes: more than 2^20 channels");
+  return static_cast<int>(num_classes);
+}
+
+/// This machine's physical memory in bytes (2^46 where unknown).
+inline std::int64_t physical_memory_bytes() {
+#if defined(_SC_PHYS_PAGES) && defined(_SC_PAGESIZE)
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0) return std::int64_t(pages) * std::int64_t(page);
+#endif
+  return std::int64_t(1) << 46;
+}
+
+/// Refuses a new output larger than physical memory before numpy tries to allocate it.
+inline void check_output_size(std::int64_t frames, int num_classes, const PlanGrid<double>& grid, OutType type) {
+  const std::int64_t elem = type == OutType::f64 ? 8 : type == OutType::f32 ? 4 : 1;
+  const std::int64_t limit = physical_memory_bytes();
+  if (grid.num_pixels() > limit / elem / num_classes / frames)
+    throw py::value_error("num_classes, grid: the output (" + std::to_string(frames) + " x " +
+                          std::to_string(num_classes) + " x " + std::to_string(grid.height) + " x " +
+                          std::to_string(grid.width) + ") would not fit in this machine's memory");
+}
+
+/// The grid argument: a PlanGrid, or TypeError.
+inline const PlanGrid<double>& grid_arg(py::handle h) {
+  if (!py::isinstance<PlanGrid<double>>(h)) throw py::type_error("grid: expected a planview.PlanGrid");
+  return h.cast<const PlanGrid<double>&>();
+}
+
+/// An integer argument (int or anything with __index__, not bool, not None).
+inline std::int64_t int_arg(py::handle h, const char* name) {
+  PyObject* obj = h.ptr();
+  if (obj == Py_None || (!PyLong_Check(obj) && !PyIndex_Check(obj))) throw py::type_error(std::string(name) + ": expected an integer");
+  if (PyBool_Check(obj)) throw py::type_error(std::string(name) + ": expected an integer, not a bool");
+  int overflow = 0;
+  py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(obj));
+  if (!index) throw py::error_already_set();
+  const long long v = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
+  if (overflow) throw py::value_error(std::string(name) + ": out of range");
+  return v;
+}
+
+}  // namespace planview::bindings
