@@ -5,6 +5,7 @@
 #include "planview/box.hpp"
 #include "planview/camera.hpp"
 #include "planview/grid.hpp"
+#include "planview/metrics.hpp"
 #include "planview/raster/box_spans.hpp"
 #include "planview/raster/coverage.hpp"
 #include "planview/raster/dispatch.hpp"
