@@ -104,13 +104,11 @@ def make_methods(boxes, classes, grid, num_classes, dtype, peers=True, coverage=
             pv.render(boxes, classes, grid, num_classes, out=out)
 
         methods["planview binary (same dtype)"] = binary
-        for backend in pv.simd_backends():
 
-            def run_cov(backend=backend):
-                pv.set_simd_backend(backend)
-                pv.render(boxes, classes, grid, num_classes, out=out, mode="coverage")
+        def run_cov():  # the coverage kernel is scalar for now: one row, not one per backend
+            pv.render(boxes, classes, grid, num_classes, out=out, mode="coverage")
 
-            methods[f"planview coverage ({backend})"] = run_cov
+        methods["planview coverage"] = run_cov
         try:
             import cv2
 
