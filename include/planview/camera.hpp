@@ -23,18 +23,18 @@ struct Camera {
   /// A camera with focal length f > 0 and principal point (cx, cy).
   /// Throws std::invalid_argument if f is not finite and positive.
   Camera(T f_, T cx_, T cy_) : f(f_), cx(cx_), cy(cy_) {
-    if (!(std::isfinite(f) && f > T(0))) throw std::invalid_argument("f must be finite and > 0");
-    if (!std::isfinite(cx)) throw std::invalid_argument("cx must be finite");
-    if (!std::isfinite(cy)) throw std::invalid_argument("cy must be finite");
+    if (!(std::isfinite(f) && f > T(0))) throw std::invalid_argument("f: must be finite and > 0");
+    if (!std::isfinite(cx)) throw std::invalid_argument("cx: must be finite");
+    if (!std::isfinite(cy)) throw std::invalid_argument("cy: must be finite");
   }
 
   /// A camera for an image width pixels wide with horizontal field of view hfov (radians):
   /// f = (width / 2) / tan(hfov / 2), cx = width / 2, cy = height / 2 (0 when height <= 0).
   static Camera from_fov(T width, T hfov_radians, T height = T(0)) {
-    if (!(std::isfinite(width) && width > T(0))) throw std::invalid_argument("width must be finite and > 0");
+    if (!(std::isfinite(width) && width > T(0))) throw std::invalid_argument("width: must be finite and > 0");
     if (!(hfov_radians > T(0) && hfov_radians < pi_v<T>))
-      throw std::invalid_argument("hfov must lie in (0, 180) degrees");
-    if (!std::isfinite(height)) throw std::invalid_argument("height must be finite");
+      throw std::invalid_argument("hfov: must lie in (0, 180) degrees");
+    if (!std::isfinite(height)) throw std::invalid_argument("height: must be finite");
     T f = (width / T(2)) / std::tan(hfov_radians / T(2));
     return Camera(f, width / T(2), height > T(0) ? height / T(2) : T(0));
   }
