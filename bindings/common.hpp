@@ -17,6 +17,7 @@ void bind_raster(py::module_& m);
 void bind_metrics(py::module_& m);
 void bind_front_depth(py::module_& m);
 void bind_layers(py::module_& m);
+void bind_diff(py::module_& m);
 
 /// `obj` as a C-contiguous float64 array, or TypeError naming `name` when it is not numeric.
 inline py::array_t<double, py::array::c_style> as_float64(const py::handle& obj, const char* name) {

@@ -11,4 +11,5 @@ PYBIND11_MODULE(_core, m) {
   planview::bindings::bind_metrics(m);
   planview::bindings::bind_front_depth(m);
   planview::bindings::bind_layers(m);
+  planview::bindings::bind_diff(m);
 }

@@ -539,3 +539,33 @@ def render_history(
     mode='coverage' as there (uint8 then stores round(255 * value * coverage), fading included).
     The GIL is released while drawing. Bad input raises ValueError or TypeError naming the
     argument before anything is written."""
+
+def render_soft(
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    softness: SupportsFloat,
+    dtype: npt.DTypeLike | None = None,
+) -> npt.NDArray[np.floating[Any]]:
+    """Soft (sigmoid-edged) render of boxes into a (num_classes, H, W) float32 or float64 array.
+
+    A box's value at a pixel centre is the product of sigmoid(d_k / softness) over its four edges, d_k
+    the signed distance (metres, positive inside) to edge line k; boxes of a class add, saturating at 1.
+    Pixels farther than 16 * softness outside an edge line get nothing (their value is < 1.2e-7).
+    softness must be finite and > 0. The GIL is released."""
+
+def render_grad(
+    boxes: _Array,
+    classes: _Array,
+    grid: PlanGrid,
+    num_classes: SupportsIndex,
+    grad_out: _Array,
+    softness: SupportsFloat = 0.0,
+) -> npt.NDArray[np.float64]:
+    """The (N, 5) float64 gradient dL/d(x, y, yaw, length, width) of L = sum(grad_out * image).
+
+    image is render(mode='coverage') for softness 0 (exact boundary integrals along the edges) or
+    render_soft(softness) for softness > 0; grad_out has shape (num_classes, H, W). The gradient is that
+    of the unsaturated per-class sum of the boxes' values (exact where boxes of a class do not overlap).
+    The GIL is released."""

@@ -1,0 +1,260 @@
+// Differentiable rendering: the gradient of a plan view with respect to the box
+// parameters (x, y, yaw, length, width), and a soft (sigmoid-edged) forward.
+//
+// Both take an upstream gradient G (C x H x W, double) of a loss L and return
+// dL/d(box) = d/d(box) sum_{c,r,k} G[c, r, k] * value[c, r, k] per box (N x 5).
+//
+// softness = 0, exact coverage: value = the fraction of each pixel covered, as
+// render_coverage with CoverageCombine::sum. The gradient is that of the
+// *unsaturated* sum of the boxes' coverages (the min(1, .) clamp is ignored), which
+// is the exact gradient wherever boxes of one class do not overlap. By the Reynolds
+// transport theorem (as in DiffVG) it is a boundary integral,
+//   dL/dq = 1 / (sx * sy) * sum_edges integral_edge g(X) (dX/dq . n) dl,
+// with g the piecewise-constant G of the pixel under X (0 outside the grid) and n
+// the outward normal. Each edge is walked through the pixels it crosses
+// (O(perimeter in pixels)) and the integrals of g and of g times the position
+// along the edge are accumulated piece by piece, exactly.
+//
+// softness = tau > 0 (metres): the value of a box at a pixel centre P is
+//   v = sigmoid(d_r / tau) * sigmoid(d_l / tau) * sigmoid(d_f / tau) * sigmoid(d_b / tau),
+// with d_k the signed distances of P to the four edge lines, positive inside (for
+// s, t the coordinates of P along the box's width and length axes, d = width/2 - s,
+// width/2 + s, length/2 - t, length/2 + t). Boxes of a class combine by saturating
+// sum min(1, sum v) (the gradient again ignores the clamp). Pixels whose centre lies
+// more than soft_cutoff * tau outside any edge line are skipped: their value is
+// below sigmoid(-16) < 1.2e-7. The gradient is the exact analytic one over the same
+// pixels.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+#include "planview/detail/config.hpp"
+#include "planview/grid.hpp"
+#include "planview/raster/render.hpp"
+
+namespace planview {
+
+/// Pixels whose centre is farther than soft_cutoff * softness outside an edge line
+/// of a box get nothing from that box in the soft renderer.
+constexpr double soft_cutoff = 16.0;
+
+namespace detail {
+
+/// A box's frame in metres: centre, width axis a = (cos, sin), length axis b = (-sin, cos).
+struct GradFrame {
+  double x, y, cs, sn, hw, hl;
+  template <typename T>
+  explicit GradFrame(const T* b)
+      : x(double(b[0])),
+        y(double(b[1])),
+        cs(std::cos(double(b[2]))),
+        sn(std::sin(double(b[2]))),
+        hw(double(b[4]) / 2),
+        hl(double(b[3]) / 2) {}
+  double px(double s, double t) const { return x + cs * s - sn * t; }
+  double py(double s, double t) const { return y + sn * s + cs * t; }
+};
+
+/// Integrals along the segment (X0, Y0) -> (X1, Y1) in metres of g and of g * tau,
+/// tau linear from tau0 to tau1 along it; g is channel `plane` (H x W) of the grid.
+inline void edge_integrals(double X0, double Y0, double X1, double Y1, double tau0, double tau1, const double* plane,
+                           const PlanGrid<double>& grid, std::vector<double>& lambdas, double& i0, double& i1) {
+  i0 = i1 = 0;
+  const double sx = grid.pixel_width(), sy = grid.pixel_height();
+  const double W = double(grid.width), H = double(grid.height);
+  const double u0 = (X0 - grid.x0) / sx, v0 = (grid.y1 - Y0) / sy;
+  const double du = (X1 - X0) / sx, dv = (Y0 - Y1) / sy;
+  const double len = std::hypot(X1 - X0, Y1 - Y0);
+  if (!(len > 0)) return;
+  // Liang-Barsky: the part of the edge within [0, W] x [0, H].
+  double lo = 0, hi = 1;
+  auto clip = [&](double p, double q) {  // keep lambda with p * lambda <= q
+    if (p == 0) {
+      if (q < 0) hi = -1;
+      return;
+    }
+    const double r = q / p;
+    if (p < 0)
+      lo = std::max(lo, r);
+    else
+      hi = std::min(hi, r);
+  };
+  clip(-du, u0);
+  clip(du, W - u0);
+  clip(-dv, v0);
+  clip(dv, H - v0);
+  if (!(hi > lo)) return;
+  lambdas.clear();
+  lambdas.push_back(lo);
+  lambdas.push_back(hi);
+  auto crossings = [&](double a0, double d) {
+    if (d == 0) return;
+    const double e0 = a0 + lo * d, e1 = a0 + hi * d;
+    const double emin = std::min(e0, e1), emax = std::max(e0, e1);
+    for (double k = std::floor(emin) + 1; k < emax; k += 1) {
+      const double l = (k - a0) / d;
+      if (l > lo && l < hi) lambdas.push_back(l);
+    }
+  };
+  crossings(u0, du);
+  crossings(v0, dv);
+  std::sort(lambdas.begin(), lambdas.end());
+  for (std::size_t j = 0; j + 1 < lambdas.size(); ++j) {
+    const double a = lambdas[j], b = lambdas[j + 1];
+    if (!(b > a)) continue;
+    const double m = 0.5 * (a + b);
+    const std::int64_t c =
+        std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(std::floor(u0 + m * du)), 0), grid.width - 1);
+    const std::int64_t r =
+        std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(std::floor(v0 + m * dv)), 0), grid.height - 1);
+    const double g = plane[r * grid.width + c];
+    if (g == 0) continue;
+    const double piece = (b - a) * len * g;
+    i0 += piece;
+    i1 += piece * (tau0 + m * (tau1 - tau0));
+  }
+}
+
+PLANVIEW_ALWAYS_INLINE double sigmoid(double z) { return 1 / (1 + std::exp(-z)); }
+
+/// The pixel rectangle [r0, r1) x [c0, c1) that the soft box reaches (within soft_cutoff * tau).
+struct SoftWindow {
+  std::int64_t r0 = 0, r1 = 0, c0 = 0, c1 = 0;
+};
+
+inline SoftWindow soft_window(const GradFrame& f, double tau, const PlanGrid<double>& grid) {
+  SoftWindow w;
+  const double ex = std::abs(f.cs) * f.hw + std::abs(f.sn) * f.hl, ey = std::abs(f.sn) * f.hw + std::abs(f.cs) * f.hl;
+  const double m = soft_cutoff * tau * std::sqrt(2.0);  // a point within the cutoff of all lines lies in this margin
+  const double sx = grid.pixel_width(), sy = grid.pixel_height();
+  // Pixel (r, c) has its centre at u = c + 0.5, v = r + 0.5.
+  const double umin = (f.x - ex - m - grid.x0) / sx - 0.5, umax = (f.x + ex + m - grid.x0) / sx - 0.5;
+  const double vmin = (grid.y1 - (f.y + ey + m)) / sy - 0.5, vmax = (grid.y1 - (f.y - ey - m)) / sy - 0.5;
+  const double W = double(grid.width), H = double(grid.height);
+  auto lo = [](double a, double n) { return std::int64_t(std::min(std::max(std::ceil(a), 0.0), n)); };
+  auto hi = [](double a, double n) { return std::int64_t(std::min(std::max(std::floor(a) + 1, 0.0), n)); };
+  w.c0 = lo(umin, W);
+  w.c1 = hi(umax, W);
+  w.r0 = lo(vmin, H);
+  w.r1 = hi(vmax, H);
+  return w;
+}
+
+/// Calls fn(r, c, s, t) for every pixel of the soft window of box f within the
+/// cutoff of all four edge lines; s, t are the pixel centre's box coordinates.
+template <typename F>
+void for_soft_pixels(const GradFrame& f, double tau, const PlanGrid<double>& grid, F&& fn) {
+  const SoftWindow w = soft_window(f, tau, grid);
+  const double sx = grid.pixel_width(), sy = grid.pixel_height(), cut = soft_cutoff * tau;
+  for (std::int64_t r = w.r0; r < w.r1; ++r) {
+    const double dy = grid.y1 - (double(r) + 0.5) * sy - f.y;
+    for (std::int64_t c = w.c0; c < w.c1; ++c) {
+      const double dx = grid.x0 + (double(c) + 0.5) * sx - f.x;
+      const double s = f.cs * dx + f.sn * dy, t = -f.sn * dx + f.cs * dy;
+      if (std::abs(s) > f.hw + cut || std::abs(t) > f.hl + cut) continue;
+      fn(r, c, s, t);
+    }
+  }
+}
+
+}  // namespace detail
+
+/// Soft forward (softness tau > 0, metres): writes the C x H x W output (float or
+/// double), see the file comment for the value. Throws std::invalid_argument as
+/// check_render_args, or for a softness that is not finite and > 0.
+template <typename T, typename Class, typename Out>
+void render_soft(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid, int num_classes,
+                 double softness, Out* out) {
+  check_render_args(boxes_n5, classes, n, grid, num_classes);
+  if (!(softness > 0) || !std::isfinite(softness)) throw std::invalid_argument("softness: must be finite and > 0");
+  const PlanGrid<double> g(grid.height, grid.width, double(grid.x0), double(grid.x1), double(grid.y0), double(grid.y1));
+  const std::int64_t plane = g.num_pixels();
+  detail::zero_output(out, plane * num_classes);
+  const double inv = 1 / softness;
+  for (std::size_t i = 0; i < n; ++i) {
+    const detail::GradFrame f(boxes_n5 + 5 * i);
+    Out* dst = out + std::int64_t(classes[i]) * plane;
+    detail::for_soft_pixels(f, softness, g, [&](std::int64_t r, std::int64_t c, double s, double t) {
+      const double v = detail::sigmoid((f.hw - s) * inv) * detail::sigmoid((f.hw + s) * inv) *
+                       detail::sigmoid((f.hl - t) * inv) * detail::sigmoid((f.hl + t) * inv);
+      Out& o = dst[r * g.width + c];
+      const double sum = double(o) + v;
+      o = Out(sum < 1 ? sum : 1.0);
+    });
+  }
+}
+
+/// The gradient (N x 5, rows dL/d(x, y, yaw, length, width)) of L = sum G * value,
+/// value the exact coverage (softness 0) or the soft render (softness > 0); G is
+/// C x H x W. See the file comment: the saturation of the per-class sum is ignored.
+template <typename T, typename Class>
+void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid, int num_classes,
+                 const double* grad_out, double softness, double* grad_boxes) {
+  check_render_args(boxes_n5, classes, n, grid, num_classes);
+  if (!(softness >= 0) || !std::isfinite(softness)) throw std::invalid_argument("softness: must be finite and >= 0");
+  const PlanGrid<double> g(grid.height, grid.width, double(grid.x0), double(grid.x1), double(grid.y0), double(grid.y1));
+  const std::int64_t plane = g.num_pixels();
+  std::vector<double> lambdas;
+  for (std::size_t i = 0; i < n; ++i) {
+    const detail::GradFrame f(boxes_n5 + 5 * i);
+    const double* G = grad_out + std::int64_t(classes[i]) * plane;
+    double* out = grad_boxes + 5 * i;
+    for (int k = 0; k < 5; ++k) out[k] = 0;
+    if (softness == 0) {
+      const double hw = f.hw, hl = f.hl;
+      // Edges: front (t = hl, s: hw -> -hw, n = b, yaw term +s), left (s = -hw, t: hl -> -hl,
+      // n = -a, +t), rear (t = -hl, s: -hw -> hw, n = -b, -s), right (s = hw, t: -hl -> hl, n = a, -t).
+      const double s0[4] = {hw, -hw, -hw, hw}, t0[4] = {hl, hl, -hl, -hl};
+      const double s1[4] = {-hw, -hw, hw, hw}, t1[4] = {hl, -hl, -hl, hl};
+      const double nx[4] = {-f.sn, -f.cs, f.sn, f.cs}, ny[4] = {f.cs, -f.sn, -f.cs, f.sn};
+      const double yaw_sign[4] = {1, 1, -1, -1};
+      double I0[4], I1[4];
+      for (int e = 0; e < 4; ++e) {
+        const bool side = e == 1 || e == 3;  // the tangential coordinate: t on the sides, s on front and rear
+        detail::edge_integrals(f.px(s0[e], t0[e]), f.py(s0[e], t0[e]), f.px(s1[e], t1[e]), f.py(s1[e], t1[e]),
+                               side ? t0[e] : s0[e], side ? t1[e] : s1[e], G, g, lambdas, I0[e], I1[e]);
+      }
+      const double inv_area = 1 / (g.pixel_width() * g.pixel_height());
+      for (int e = 0; e < 4; ++e) {
+        out[0] += nx[e] * I0[e];
+        out[1] += ny[e] * I0[e];
+        out[2] += yaw_sign[e] * I1[e];
+      }
+      out[3] = 0.5 * (I0[0] + I0[2]);
+      out[4] = 0.5 * (I0[1] + I0[3]);
+      for (int k = 0; k < 5; ++k) out[k] *= inv_area;
+    } else {
+      const double inv = 1 / softness;
+      double ds_x = 0, dt_x = 0, dyaw = 0, dhw = 0, dhl = 0;  // dL/ds and dL/dt summed, and the rest
+      detail::for_soft_pixels(f, softness, g, [&](std::int64_t r, std::int64_t c, double s, double t) {
+        const double Gp = G[r * g.width + c];
+        if (Gp == 0) return;
+        const double zr = (f.hw - s) * inv, zl = (f.hw + s) * inv, zf = (f.hl - t) * inv, zb = (f.hl + t) * inv;
+        const double v = detail::sigmoid(zr) * detail::sigmoid(zl) * detail::sigmoid(zf) * detail::sigmoid(zb);
+        const double gv = Gp * v * inv;
+        // d sigmoid(z) / dz = sigmoid(z) (1 - sigmoid(z)) = sigmoid(z) sigmoid(-z).
+        const double wr = detail::sigmoid(-zr), wl = detail::sigmoid(-zl), wf = detail::sigmoid(-zf),
+                     wb = detail::sigmoid(-zb);
+        const double dLds = gv * (wl - wr), dLdt = gv * (wb - wf);
+        ds_x += dLds;
+        dt_x += dLdt;
+        dyaw += dLds * t - dLdt * s;  // ds/dyaw = t, dt/dyaw = -s
+        dhw += gv * (wr + wl);
+        dhl += gv * (wf + wb);
+      });
+      // s = (P - c) . a, t = (P - c) . b: ds/dx = -cos, ds/dy = -sin, dt/dx = sin, dt/dy = -cos.
+      out[0] = -f.cs * ds_x + f.sn * dt_x;
+      out[1] = -f.sn * ds_x - f.cs * dt_x;
+      out[2] = dyaw;
+      out[3] = 0.5 * dhl;
+      out[4] = 0.5 * dhw;
+    }
+  }
+}
+
+}  // namespace planview

@@ -1,0 +1,120 @@
+"""Differentiable rendering: _core.render_grad and _core.render_soft, and planview.torch.render /
+render_batch, against finite differences (gradcheck and central differences of pv.render),
+hand-derived area derivatives and a numpy transcription of the soft forward."""
+
+from __future__ import annotations
+
+import numpy as np
+import planview as pv
+import pytest
+from planview import _core
+
+# 0.5 m x 0.75 m pixels on purpose: sx != sy.
+GRID = pv.PlanGrid(size=(12, 14), x_range=(-3.0, 4.0), y_range=(0.0, 9.0))
+SX, SY = 0.5, 0.75
+# Boxes away from pixel-edge coincidences, inside the grid, not overlapping within a class.
+BOXES = np.array(
+    [
+        [0.31, 2.13, 0.41, 2.33, 1.07],
+        [2.23, 4.37, 2.03, 1.41, 0.73],
+        [-1.61, 4.52, -0.73, 1.27, 0.91],
+    ]
+)
+CLASSES = np.array([0, 1, 0])
+
+
+def forward(boxes, softness):
+    if softness == 0:
+        return pv.render(boxes, CLASSES, GRID, 2, dtype=np.float64, mode="coverage")
+    return _core.render_soft(boxes, CLASSES, GRID, 2, softness, np.float64)
+
+
+def sigmoid(z):
+    return 1.0 / (1.0 + np.exp(-z))
+
+
+def soft_numpy(boxes, classes, grid, num_classes, tau):
+    """The product of four sigmoids per box, summed per class and clamped at 1, written from the
+    definition (every pixel, no cutoff)."""
+    h, w = grid.height, grid.width
+    (x0, x1), (y0, y1) = grid.x_range, grid.y_range
+    sx, sy = (x1 - x0) / w, (y1 - y0) / h
+    X = x0 + (np.arange(w) + 0.5) * sx
+    Y = y1 - (np.arange(h) + 0.5) * sy
+    X, Y = np.meshgrid(X, Y)
+    out = np.zeros((num_classes, h, w))
+    for (x, y, yaw, length, width), c in zip(boxes, classes):
+        s = np.cos(yaw) * (X - x) + np.sin(yaw) * (Y - y)
+        t = -np.sin(yaw) * (X - x) + np.cos(yaw) * (Y - y)
+        v = sigmoid((width / 2 - s) / tau) * sigmoid((width / 2 + s) / tau)
+        v = v * sigmoid((length / 2 - t) / tau) * sigmoid((length / 2 + t) / tau)
+        out[c] += v
+    return np.minimum(out, 1.0)
+
+
+@pytest.mark.parametrize("softness", [0.0, 0.3])
+def test_core_gradient_matches_central_differences(softness):
+    rng = np.random.default_rng(1)
+    G = rng.standard_normal((2, GRID.height, GRID.width))
+    grad = _core.render_grad(BOXES, CLASSES, GRID, 2, G, softness)
+    assert grad.shape == (3, 5) and grad.dtype == np.float64
+    eps = 1e-6
+    fd = np.zeros_like(BOXES)
+    for i in range(BOXES.shape[0]):
+        for k in range(5):
+            e = np.zeros_like(BOXES)
+            e[i, k] = eps
+            up, down = (G * forward(BOXES + e, softness)).sum(), (G * forward(BOXES - e, softness)).sum()
+            fd[i, k] = (up - down) / (2 * eps)
+    np.testing.assert_allclose(grad, fd, rtol=1e-6, atol=1e-6)
+
+
+def test_area_derivatives_exact():
+    """With G = 1, L is the total covered area in pixels, l * w / (sx * sy): dL/dl = w / (sx sy),
+    dL/dw = l / (sx sy), and moving or turning an interior box changes nothing."""
+    G = np.ones((2, GRID.height, GRID.width))
+    grad = _core.render_grad(BOXES, CLASSES, GRID, 2, G, 0.0)
+    area = 1 / (SX * SY)
+    np.testing.assert_allclose(grad[:, 3], BOXES[:, 4] * area, rtol=1e-12)
+    np.testing.assert_allclose(grad[:, 4], BOXES[:, 3] * area, rtol=1e-12)
+    np.testing.assert_allclose(grad[:, :3], 0, atol=1e-11)
+
+
+def test_gradient_of_a_box_crossing_the_grid_edge():
+    """A yaw-0 box straddling the left edge x0 = -3: the covered area is (x + w/2 - x0) * l / (sx sy),
+    so dL/dx = l / (sx sy), dL/dl = (x + w/2 - x0) / (sx sy), dL/dw = l / (2 sx sy)."""
+    box = np.array([[-3.2, 3.1, 0.0, 1.3, 1.0]])
+    G = np.ones((1, GRID.height, GRID.width))
+    grad = _core.render_grad(box, [0], GRID, 1, G, 0.0)[0]
+    a = 1 / (SX * SY)
+    np.testing.assert_allclose(grad, [1.3 * a, 0, grad[2], 0.3 * a, 1.3 * a / 2], atol=1e-11)
+    # Yaw: the part inside turns about a centre outside; compare with central differences.
+    e = 1e-6
+    plus, minus = box.copy(), box.copy()
+    plus[0, 2] += e
+    minus[0, 2] -= e
+    fd = (pv.render(plus, [0], GRID, 1, np.float64, mode="coverage").sum()
+          - pv.render(minus, [0], GRID, 1, np.float64, mode="coverage").sum()) / (2 * e)  # fmt: skip
+    assert grad[2] == pytest.approx(fd, abs=1e-6)
+
+
+def test_soft_forward_matches_numpy():
+    for tau in (0.05, 0.3, 1.0):
+        for dtype, atol in ((np.float64, 2e-7), (np.float32, 3e-7)):
+            got = _core.render_soft(BOXES, CLASSES, GRID, 2, tau, dtype)
+            assert got.dtype == dtype and got.shape == (2, GRID.height, GRID.width)
+            np.testing.assert_allclose(got, soft_numpy(BOXES, CLASSES, GRID, 2, tau), rtol=0, atol=atol)
+
+
+def test_bad_arguments():
+    G = np.zeros((2, GRID.height, GRID.width))
+    with pytest.raises(ValueError, match="softness"):
+        _core.render_soft(BOXES, CLASSES, GRID, 2, 0.0)
+    with pytest.raises(ValueError, match="softness"):
+        _core.render_grad(BOXES, CLASSES, GRID, 2, G, -1.0)
+    with pytest.raises(ValueError, match="grad_out"):
+        _core.render_grad(BOXES, CLASSES, GRID, 2, G[:1])
+    with pytest.raises(ValueError, match="classes"):
+        _core.render_grad(BOXES, [0, 1, 2], GRID, 2, G)
+    with pytest.raises(TypeError, match="dtype"):
+        _core.render_soft(BOXES, CLASSES, GRID, 2, 0.1, np.uint8)
