@@ -1,7 +1,8 @@
-"""PyTorch integration: a DataLoader collate_fn that renders plan views (``import planview.torch``).
+"""PyTorch integration (``import planview.torch``): a DataLoader collate_fn that renders plan views,
+and a differentiable renderer, :func:`render` and :func:`render_batch`, whose backward (in C++)
+gives the gradient with respect to the boxes' (x, y, yaw, length, width).
 
-This module imports torch; ``import planview`` does not. The name ``planview.torch.render`` is
-reserved for a differentiable renderer.
+This module imports torch; ``import planview`` does not.
 """
 
 from __future__ import annotations
@@ -13,9 +14,10 @@ import numpy as np
 import torch
 from torch.utils.data import default_collate, default_convert, get_worker_info
 
+from . import _core
 from .spec import PlanView
 
-__all__ = ["PLAN_VIEW_KEY", "PlanViewCollate", "collate"]
+__all__ = ["PLAN_VIEW_KEY", "PlanViewCollate", "collate", "render", "render_batch"]
 
 #: The key of the rendered batch in the collated dict.
 PLAN_VIEW_KEY = "plan_view"
@@ -92,3 +94,105 @@ def collate(spec: PlanView, threads: int | None = None) -> PlanViewCollate:
     returned object is picklable, so DataLoader workers work under fork and spawn alike.
     """
     return PlanViewCollate(spec, threads)
+
+
+def _numpy_ids(ids: Any, name: str) -> np.ndarray:
+    """Class ids or frame indices (a tensor or anything numpy takes) as an int64 numpy array."""
+    if isinstance(ids, torch.Tensor):
+        if ids.is_floating_point() or ids.is_complex():
+            raise TypeError(f"{name}: expected an integer tensor, got {ids.dtype}")
+        ids = ids.detach().cpu().numpy()
+    arr = np.asarray(ids)
+    if arr.dtype.kind not in "iu":
+        raise TypeError(f"{name}: expected integers, got dtype {arr.dtype}")
+    return arr.astype(np.int64, copy=False).reshape(-1)
+
+
+class _Render(torch.autograd.Function):
+    """The differentiable render of one frame; see :func:`render`."""
+
+    @staticmethod
+    def forward(
+        ctx: Any, boxes: torch.Tensor, classes: np.ndarray, grid: Any, num_classes: int, softness: float
+    ) -> torch.Tensor:
+        b = boxes.detach().cpu().numpy().astype(np.float64, copy=False)
+        dtype = np.float64 if boxes.dtype == torch.float64 else np.float32
+        if softness == 0:
+            image = _core.render(b, classes, grid, num_classes, dtype, mode="coverage")
+        else:
+            image = _core.render_soft(b, classes, grid, num_classes, softness, dtype)
+        ctx.save_for_backward(boxes)
+        ctx.args = (b, classes, grid, num_classes, softness)
+        return torch.from_numpy(image).to(boxes.device)
+
+    @staticmethod
+    def backward(ctx: Any, grad_out: torch.Tensor) -> tuple[torch.Tensor | None, None, None, None, None]:
+        (boxes,) = ctx.saved_tensors
+        b, classes, grid, num_classes, softness = ctx.args
+        g = grad_out.detach().cpu().numpy().astype(np.float64, copy=False)
+        grad = _core.render_grad(b, classes, grid, num_classes, g, softness)
+        return torch.from_numpy(grad).to(dtype=boxes.dtype, device=boxes.device), None, None, None, None
+
+
+def render(
+    boxes: torch.Tensor,
+    classes: Any,
+    grid: Any,
+    num_classes: int,
+    mode: str = "coverage",
+    softness: float = 0.0,
+) -> torch.Tensor:
+    """Differentiable render of boxes (N, 5) of (x, y, yaw, length, width) into a (C, H, W) tensor.
+
+    boxes: a float32 or float64 tensor (requires_grad for a gradient); the result has its dtype and
+    device (rendering runs on the CPU). classes: (N,) integer ids, a tensor or an array.
+    softness = 0: the exact area coverage of ``pv.render(mode="coverage")`` (boxes of a class add,
+    saturating at 1). softness = tau > 0 (metres): each box is the product of the sigmoids
+    sigmoid(d_k / tau) of the signed distances d_k (positive inside) of the pixel centre to its four
+    edge lines (``planview._core.render_soft``). The backward, in C++ (``_core.render_grad``), gives
+    dL/d(x, y, yaw, length, width): for softness 0 the exact boundary integrals along the edges
+    (Reynolds transport), for tau > 0 the analytic derivative. Both are the gradients of the
+    unsaturated per-class sum, exact where boxes of one class do not overlap.
+    Only mode="coverage" is differentiable; other modes raise ValueError.
+    """
+    if mode != "coverage":
+        raise ValueError(f"mode: only 'coverage' is differentiable, got {mode!r}")
+    if not isinstance(boxes, torch.Tensor) or boxes.dtype not in (torch.float32, torch.float64):
+        raise TypeError("boxes: expected a float32 or float64 torch tensor")
+    softness = float(softness)
+    if not (softness >= 0 and np.isfinite(softness)):
+        raise ValueError(f"softness: must be finite and >= 0, got {softness!r}")
+    ids = _numpy_ids(classes, "classes")
+    out: torch.Tensor = _Render.apply(boxes, ids, grid, int(num_classes), softness)
+    return out
+
+
+def render_batch(
+    boxes: torch.Tensor,
+    classes: Any,
+    frame_index: Any,
+    batch_size: int,
+    grid: Any,
+    num_classes: int,
+    mode: str = "coverage",
+    softness: float = 0.0,
+) -> torch.Tensor:
+    """Differentiable render of a batch into a (batch_size, C, H, W) tensor: frame f is
+    :func:`render` of the boxes with frame_index == f (integers in [0, batch_size))."""
+    frames = _numpy_ids(frame_index, "frame_index")
+    ids = _numpy_ids(classes, "classes")
+    if frames.shape[0] != ids.shape[0] or (
+        isinstance(boxes, torch.Tensor) and boxes.shape[0] != ids.shape[0]
+    ):
+        raise ValueError("frame_index: expected one entry per box")
+    if batch_size < 0 or (frames.size and (frames.min() < 0 or frames.max() >= batch_size)):
+        raise ValueError("frame_index: values must lie in [0, batch_size)")
+    images = []
+    for f in range(batch_size):
+        sel = np.nonzero(frames == f)[0]
+        index = torch.from_numpy(sel).to(boxes.device)
+        images.append(render(boxes.index_select(0, index), ids[sel], grid, num_classes, mode, softness))
+    if not images:
+        dtype = boxes.dtype if isinstance(boxes, torch.Tensor) else torch.float32
+        return torch.zeros((0, int(num_classes), grid.height, grid.width), dtype=dtype)
+    return torch.stack(images)

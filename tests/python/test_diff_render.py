@@ -118,3 +118,87 @@ def test_bad_arguments():
         _core.render_grad(BOXES, [0, 1, 2], GRID, 2, G)
     with pytest.raises(TypeError, match="dtype"):
         _core.render_soft(BOXES, CLASSES, GRID, 2, 0.1, np.uint8)
+
+
+# planview.torch.render and render_batch (torch optional for the rest of this file).
+
+
+@pytest.fixture(scope="module")
+def pvt():
+    pytest.importorskip("torch")
+    import planview.torch as pvt
+
+    return pvt
+
+
+@pytest.mark.parametrize("softness", [0.0, 0.25])
+def test_torch_gradcheck(pvt, softness):
+    import torch
+
+    boxes = torch.tensor(BOXES, dtype=torch.float64, requires_grad=True)
+    classes = torch.tensor(CLASSES)
+    assert torch.autograd.gradcheck(
+        lambda b: pvt.render(b, classes, GRID, 2, softness=softness), (boxes,), eps=1e-6, atol=1e-5
+    )
+
+
+@pytest.mark.parametrize("softness", [0.0, 0.25])
+def test_torch_forward_and_dtypes(pvt, softness):
+    import torch
+
+    for dtype in (torch.float32, torch.float64):
+        boxes = torch.tensor(BOXES, dtype=dtype, requires_grad=True)
+        out = pvt.render(boxes, CLASSES, GRID, 2, softness=softness)
+        assert out.dtype == dtype and out.shape == (2, GRID.height, GRID.width)
+        ref = forward(BOXES, softness) if softness == 0 else soft_numpy(BOXES, CLASSES, GRID, 2, softness)
+        np.testing.assert_allclose(
+            out.detach().double().numpy(), ref, atol=1e-6 if dtype == torch.float32 else 2e-7
+        )
+        out.sum().backward()
+        assert boxes.grad.dtype == dtype and boxes.grad.shape == (3, 5)
+
+
+def test_torch_area_gradient(pvt):
+    """d(total covered area in pixels)/d(length) = width / (sx sy) and vice versa; d/dx = d/dy = 0."""
+    import torch
+
+    boxes = torch.tensor(BOXES, dtype=torch.float64, requires_grad=True)
+    pvt.render(boxes, CLASSES, GRID, 2).sum().backward()
+    g = boxes.grad.numpy()
+    np.testing.assert_allclose(g[:, 3], BOXES[:, 4] / (SX * SY), rtol=1e-12)
+    np.testing.assert_allclose(g[:, 4], BOXES[:, 3] / (SX * SY), rtol=1e-12)
+    np.testing.assert_allclose(g[:, :2], 0, atol=1e-11)
+
+
+@pytest.mark.parametrize("softness", [0.0, 0.25])
+def test_torch_render_batch_equals_per_frame(pvt, softness):
+    import torch
+
+    rng = np.random.default_rng(3)
+    G = torch.from_numpy(rng.standard_normal((3, 2, GRID.height, GRID.width)))
+    frames = np.array([2, 0, 2])
+    boxes = torch.tensor(BOXES, requires_grad=True)
+    batch = pvt.render_batch(boxes, CLASSES, torch.tensor(frames), 3, GRID, 2, softness=softness)
+    assert batch.shape == (3, 2, GRID.height, GRID.width)
+    (batch * G).sum().backward()
+    for f in range(3):
+        sel = np.nonzero(frames == f)[0]
+        if softness:
+            ref = soft_numpy(BOXES[sel], CLASSES[sel], GRID, 2, softness)
+        else:
+            ref = pv.render(BOXES[sel], CLASSES[sel], GRID, 2, dtype=np.float64, mode="coverage")
+        np.testing.assert_allclose(batch[f].detach().numpy(), ref, atol=2e-7)
+        if len(sel):
+            g = _core.render_grad(BOXES[sel], CLASSES[sel], GRID, 2, G[f].numpy(), softness)
+            np.testing.assert_allclose(boxes.grad.numpy()[sel], g, rtol=1e-12, atol=1e-12)
+
+
+def test_torch_bad_arguments(pvt):
+    import torch
+
+    with pytest.raises(ValueError, match="mode"):
+        pvt.render(torch.tensor(BOXES), CLASSES, GRID, 2, mode="binary")
+    with pytest.raises(TypeError, match="boxes"):
+        pvt.render(BOXES, CLASSES, GRID, 2)
+    with pytest.raises(ValueError, match="frame_index"):
+        pvt.render_batch(torch.tensor(BOXES), CLASSES, [0, 1, 3], 3, GRID, 2)

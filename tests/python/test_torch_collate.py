@@ -121,7 +121,7 @@ def test_collate_errors():
         pvt.collate(pv.PlanGrid())
     with pytest.raises(ValueError, match="threads"):
         pvt.collate(make_spec(), threads=-1)
-    assert not hasattr(pvt, "render")  # reserved for the differentiable renderer
+    assert callable(pvt.render)  # the differentiable renderer, tested in test_diff_render.py
 
 
 def run_loader(**kwargs):
