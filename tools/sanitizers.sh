@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The C++ tests and the Python tests under AddressSanitizer and UndefinedBehaviorSanitizer (GCC).
 #   C++:    a separate Debug build of tests/cpp with -fsanitize=address,undefined; every unit test
-#           except the allocation counter (it replaces operator new, which ASan owns).
+#           except the allocation counters (they replace operator new, which ASan owns).
 #   Python: the extension built with the sanitizers into build/asan-site, the pytest suite run
 #           against it with the ASan runtime preloaded (leak checks off: CPython's own allocations
 #           at exit are not ours).
@@ -13,10 +13,10 @@ flags="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize
 
 echo "== C++ tests under ASan + UBSan"
 # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ under the sanitizers: not -Werror here.
-cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DPLANVIEW_BUILD_BENCHMARKS=OFF \
+cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DPLANVIEW_BUILD_BENCHMARKS=OFF -DPLANVIEW_ALLOCATION_TESTS=OFF \
   -DCMAKE_CXX_FLAGS="$flags -Wno-maybe-uninitialized" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build build/asan -j "$jobs"
-ctest --test-dir build/asan -L cpp -E "heap allocation" --output-on-failure -j "$jobs"
+ctest --test-dir build/asan -L cpp --output-on-failure -j "$jobs"
 
 echo "== Python tests against an ASan + UBSan extension"
 rm -rf build/asan-site

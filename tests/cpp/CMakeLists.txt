@@ -36,17 +36,21 @@ foreach(_pv_isa scalar sse2 avx2 avx512 bogus)
   set_tests_properties("cpp/PLANVIEW_ISA=${_pv_isa}" PROPERTIES ENVIRONMENT "PLANVIEW_ISA=${_pv_isa}" LABELS cpp)
 endforeach()
 
-# Its own executable: it replaces the global operator new.
-add_executable(planview_alloc_tests test_raster_alloc.cpp)
-target_link_libraries(planview_alloc_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
-planview_warnings(planview_alloc_tests)
-catch_discover_tests(planview_alloc_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
+# The allocation counters replace the global operator new, which AddressSanitizer
+# owns: the sanitizer build (tools/sanitizers.sh) turns them off.
+option(PLANVIEW_ALLOCATION_TESTS "Build the tests that count heap allocations" ON)
+if(PLANVIEW_ALLOCATION_TESTS)
+  add_executable(planview_alloc_tests test_raster_alloc.cpp)
+  target_link_libraries(planview_alloc_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
+  planview_warnings(planview_alloc_tests)
+  catch_discover_tests(planview_alloc_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
 
-# The map layers' allocation test, its own executable for the same reason.
-add_executable(planview_layers_alloc_tests test_layers_alloc.cpp)
-target_link_libraries(planview_layers_alloc_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
-planview_warnings(planview_layers_alloc_tests)
-catch_discover_tests(planview_layers_alloc_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
+  # The map layers' allocation test, its own executable for the same reason.
+  add_executable(planview_layers_alloc_tests test_layers_alloc.cpp)
+  target_link_libraries(planview_layers_alloc_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
+  planview_warnings(planview_layers_alloc_tests)
+  catch_discover_tests(planview_layers_alloc_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
+endif()
 
 # --- Consumers: examples/cpp_consumer built three ways, with identical output -------------
 set(_pv_consumer_work "${CMAKE_CURRENT_BINARY_DIR}/consumers")
