@@ -202,3 +202,21 @@ def test_torch_bad_arguments(pvt):
         pvt.render(BOXES, CLASSES, GRID, 2)
     with pytest.raises(ValueError, match="frame_index"):
         pvt.render_batch(torch.tensor(BOXES), CLASSES, [0, 1, 3], 3, GRID, 2)
+
+
+def test_fit_boxes_example_converges(pvt):
+    """examples/fit_boxes.py's default run brings the pose errors below 5 cm and 1 degree."""
+    import pathlib
+    import re
+    import subprocess
+    import sys
+
+    script = pathlib.Path(__file__).resolve().parents[2] / "examples" / "fit_boxes.py"
+    out = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, check=True, timeout=60
+    ).stdout
+    before = re.search(r"before: position (\S+) m, yaw (\S+) deg, size (\S+) m", out)
+    after = re.search(r"after:  position (\S+) m, yaw (\S+) deg, size (\S+) m", out)
+    assert before and after, out
+    assert float(before[1]) > 0.3 and float(before[2]) > 5
+    assert float(after[1]) < 0.05 and float(after[2]) < 1.0 and float(after[3]) < 0.05
