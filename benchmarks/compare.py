@@ -359,6 +359,44 @@ def batch_table(rounds: int, inner: int) -> tuple[str, dict]:
     return "\n".join(text) + "\n", {"speedup": one / allc}
 
 
+def diff_table(rounds: int, inner: int) -> str:
+    """The differentiable renderer (planview.torch.render) on the paper scene: forward and backward,
+    exact coverage (softness 0) and soft edges (softness 0.1 m), float32 boxes."""
+    import planview.torch as pvt
+    import torch
+
+    boxes_np, classes, grid, num_classes = scene("paper")
+    methods = {}
+    grad = torch.ones((num_classes, *grid.size), dtype=torch.float32)
+    for softness in (0.0, 0.1):
+        boxes = torch.tensor(boxes_np, dtype=torch.float32, requires_grad=True)
+
+        def forward(softness=softness, boxes=boxes):
+            with torch.no_grad():
+                pvt.render(boxes, classes, grid, num_classes, softness=softness)
+
+        def forward_backward(softness=softness, boxes=boxes):
+            img = pvt.render(boxes, classes, grid, num_classes, softness=softness)
+            img.backward(grad)
+            boxes.grad = None
+
+        label = "exact" if softness == 0 else f"soft, {softness} m"
+        methods[f"forward ({label})"] = forward
+        methods[f"forward + backward ({label})"] = forward_backward
+    times = measure(methods, rounds, inner)
+    rows = [
+        "### differentiable rendering (planview.torch.render), paper scene, float32",
+        "",
+        "| method | µs/frame | backward / forward |",
+        "|---|---:|---:|",
+    ]
+    for label in ("exact", "soft, 0.1 m"):
+        f, fb = times[f"forward ({label})"], times[f"forward + backward ({label})"]
+        rows.append(f"| forward ({label}) | {f * 1e6:.0f} | |")
+        rows.append(f"| forward + backward ({label}) | {fb * 1e6:.0f} | {(fb - f) / f:.2f} |")
+    return "\n".join(rows) + "\n"
+
+
 def chart(results: dict, path: Path) -> None:
     import matplotlib
 
@@ -392,7 +430,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="Markdown output (default benchmarks/results.md)")
     ap.add_argument(
         "--scenes",
-        default="paper,paper-f32,coverage-f32,coverage-u8,dense,large,batch",
+        default="paper,paper-f32,coverage-f32,coverage-u8,dense,large,diff,batch",
         help="comma-separated subset of the scenes",
     )
     args = ap.parse_args(argv)
@@ -440,6 +478,13 @@ def main(argv=None) -> int:
         sections.append(table(title, times, out.nbytes, agree))
         chart_data[title] = times
         print(sections[-1], flush=True)
+    if "diff" in wanted:
+        try:
+            text = diff_table(rounds if not args.quick else 2, 1 if args.quick else 5)
+            sections.append(text)
+            print(text, flush=True)
+        except ImportError:
+            print("torch not installed: skipping the differentiable renderer", file=sys.stderr)
     if "batch" in wanted:
         text, _ = batch_table(rounds if not args.quick else 2, 1)
         sections.append(text)
