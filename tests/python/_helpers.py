@@ -118,3 +118,32 @@ def exact_yaw0_mask(box, size, x_range, y_range) -> np.ndarray:
     if c0 < c1 and r0 < r1:
         mask[r0:r1, c0:c1] = 1
     return mask
+
+
+# --- the GIL: does the main thread run while a call works in another thread? ---------------------
+
+
+def main_thread_progress(call):
+    """Runs call() in a thread while the main thread spins a small Python loop; returns
+    (call's result, call's duration in seconds, main-thread iterations in the middle half of the
+    call). Holding the GIL for the whole call gives about 0 iterations; releasing it gives many."""
+    import threading
+    import time
+
+    window = {}
+
+    def work():
+        window["t0"] = time.perf_counter()
+        window["value"] = call()
+        window["t1"] = time.perf_counter()
+
+    stamps = []
+    th = threading.Thread(target=work)
+    th.start()
+    while th.is_alive():
+        stamps.append(time.perf_counter())
+        sum(range(50))
+    th.join()
+    t0, t1 = window["t0"], window["t1"]
+    lo, hi = t0 + 0.25 * (t1 - t0), t1 - 0.25 * (t1 - t0)
+    return window["value"], t1 - t0, sum(lo < s < hi for s in stamps)

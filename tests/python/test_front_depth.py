@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import threading
 import time
 
 import numpy as np
 import planview as pv
 import pytest
+from _helpers import main_thread_progress
 
 
 def reference(boxes2d, depths, size, background=0.0):
@@ -196,23 +196,7 @@ def test_gil_is_released():
             break
         n *= 2
     depths = np.arange(n, 0, -1, dtype=float)
-    window = {}
-
-    def work():
-        window["t0"] = time.perf_counter()
-        pv.render_front_depth(boxes, depths, size, out=out)
-        window["t1"] = time.perf_counter()
-
-    stamps = []
-    th = threading.Thread(target=work)
-    th.start()
-    while th.is_alive():
-        stamps.append(time.perf_counter())
-        sum(range(50))
-    th.join()
+    _, elapsed, during = main_thread_progress(lambda: pv.render_front_depth(boxes, depths, size, out=out))
     assert (out == 1.0).all()
-    t0, t1 = window["t0"], window["t1"]
-    lo, hi = t0 + 0.25 * (t1 - t0), t1 - 0.25 * (t1 - t0)
-    during = sum(lo < s < hi for s in stamps)
-    print(f"render_front_depth of {n} boxes took {t1 - t0:.3f} s; main-thread iterations: {during}")
+    print(f"render_front_depth of {n} boxes took {elapsed:.3f} s; main-thread iterations: {during}")
     assert during >= 5

@@ -5,14 +5,13 @@ segment buffers for polylines, and fading values computed by hand."""
 from __future__ import annotations
 
 import functools
-import threading
 import time
 
 import numpy as np
 import planview as pv
 import pytest
 import shapely
-from _helpers import pixel_centres
+from _helpers import main_thread_progress, pixel_centres
 
 SIZE, XR, YR = (96, 128), (-8.0, 8.0), (0.0, 12.0)  # 0.125 m pixels
 GRID = pv.PlanGrid(size=SIZE, x_range=XR, y_range=YR)
@@ -466,24 +465,11 @@ def test_gil_is_released():
         if time.perf_counter() - t >= 0.15 or n >= 1 << 10:
             break
         n *= 2
-    window = {}
-
-    def work():
-        window["t0"] = time.perf_counter()
-        pv.render_polygons([square] * n, [0] * n, grid, 1, out=out, mode="coverage")
-        window["t1"] = time.perf_counter()
-
-    stamps = []
-    th = threading.Thread(target=work)
-    th.start()
-    while th.is_alive():
-        stamps.append(time.perf_counter())
-        sum(range(50))
-    th.join()
+    _, elapsed, during = main_thread_progress(
+        lambda: pv.render_polygons([square] * n, [0] * n, grid, 1, out=out, mode="coverage")
+    )
     assert (out == 1.0).all()
-    t0, t1 = window["t0"], window["t1"]
-    lo, hi = t0 + 0.25 * (t1 - t0), t1 - 0.25 * (t1 - t0)
-    assert sum(lo < s < hi for s in stamps) >= 5
+    assert during >= 5
 
 
 def test_polygons_as_one_3d_array():

@@ -7,13 +7,13 @@ from __future__ import annotations
 import ast
 import inspect
 import math
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import planview as pv
 import pytest
+from _helpers import main_thread_progress
 from planview import _core, metrics
 
 # --- numpy transcriptions of the definitions -------------------------------------------------------
@@ -380,23 +380,7 @@ def test_gil_is_released():
         if time.perf_counter() - t >= 0.1 or n >= 1 << 21:
             break
         n *= 2
-    window = {}
-
-    def work():
-        window["t0"] = time.perf_counter()
-        window["value"] = metrics.perplexity(logits, targets)
-        window["t1"] = time.perf_counter()
-
-    stamps = []
-    th = threading.Thread(target=work)
-    th.start()
-    while th.is_alive():
-        stamps.append(time.perf_counter())
-        sum(range(50))
-    th.join()
-    assert window["value"] == expected
-    t0, t1 = window["t0"], window["t1"]
-    lo, hi = t0 + 0.25 * (t1 - t0), t1 - 0.25 * (t1 - t0)
-    during = sum(lo < s < hi for s in stamps)
-    print(f"perplexity of {n} x {k} logits took {t1 - t0:.3f} s; main-thread iterations: {during}")
+    value, elapsed, during = main_thread_progress(lambda: metrics.perplexity(logits, targets))
+    assert value == expected
+    print(f"perplexity of {n} x {k} logits took {elapsed:.3f} s; main-thread iterations: {during}")
     assert during >= 5

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import planview as pv
 import pytest
-from _helpers import REPO
+from _helpers import REPO, main_thread_progress
 from planview import _core
 
 HEADER = REPO / "include" / "planview" / "version.hpp"
@@ -248,26 +248,10 @@ def test_gil_is_released_while_rendering(fn):
             break
         n *= 2
     boxes = _full_boxes(n)
-    window = {}
-
-    def work():
-        window["t0"] = time.perf_counter()
-        call(boxes)
-        window["t1"] = time.perf_counter()
-
-    stamps = []
-    th = threading.Thread(target=work)
-    th.start()
-    while th.is_alive():
-        stamps.append(time.perf_counter())
-        sum(range(50))
-    th.join()
+    _, elapsed, during = main_thread_progress(lambda: call(boxes))
     assert np.all(out == 1)
-    t0, t1 = window["t0"], window["t1"]
-    assert t1 - t0 >= 0.1 or n >= 1 << 14
-    lo, hi = t0 + 0.25 * (t1 - t0), t1 - 0.25 * (t1 - t0)
-    during = sum(lo < s < hi for s in stamps)
-    print(f"{fn} of {n} boxes took {t1 - t0:.3f} s; main-thread iterations in its middle half: {during}")
+    assert elapsed >= 0.1 or n >= 1 << 14
+    print(f"{fn} of {n} boxes took {elapsed:.3f} s; main-thread iterations in its middle half: {during}")
     assert during >= 5
 
 
