@@ -13,7 +13,8 @@ import os
 import numpy as np
 import planview as pv
 import pytest
-from _helpers import boundary_distance, pixel_centres
+import shapely
+from _helpers import boundary_distance, corners_np, pixel_centres
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -124,6 +125,38 @@ def test_splitting_a_batch_does_not_change_any_frame(frames, cut):
             boxes[~first], classes[~first], index[~first] - cut, len(frames) - cut, GRID, 3
         )
         assert np.array_equal(whole[cut:], tail)
+
+
+@SETTINGS
+@given(boxes=st.lists(box_strategy(12.0), min_size=1, max_size=8))
+def test_coverage_values_sum_to_the_covered_area(boxes):
+    # Box i alone in channel i: its coverages times the pixel area (0.25 m^2) sum to the area of
+    # the box clipped to the grid (shapely); for a box inside the grid that is length * width.
+    boxes = np.array(boxes, float).reshape(-1, 5)
+    n = len(boxes)
+    cov = pv.render(boxes, np.arange(n), GRID, n, mode="coverage", dtype=np.float64)
+    (x0, x1), (y0, y1) = GRID.x_range, GRID.y_range
+    frame = shapely.box(x0, y0, x1, y1)
+    pixel_area = (x1 - x0) / GRID.size[1] * (y1 - y0) / GRID.size[0]
+    for i, box in enumerate(boxes):
+        poly = shapely.Polygon(corners_np(box)[0])
+        clipped = poly.intersection(frame).area
+        if frame.contains(poly):
+            assert clipped == pytest.approx(box[3] * box[4], rel=1e-9)
+            expected = box[3] * box[4]
+        else:
+            expected = clipped
+        assert cov[i].sum() * pixel_area == pytest.approx(expected, rel=1e-9, abs=1e-9)
+
+
+@SETTINGS
+@given(scene=scenes(extent=12.0), combine=st.sampled_from(["sum", "max"]))
+def test_binary_mode_is_contained_in_coverage_above_zero(scene, combine):
+    # Every pixel whose centre a box contains is partly covered by it: binary <= (coverage > 0).
+    boxes, classes = split(scene)
+    binary = pv.render(boxes, classes, GRID, 3).astype(bool)
+    cov = pv.render(boxes, classes, GRID, 3, mode="coverage", combine=combine, dtype=np.float64)
+    assert not (binary & ~(cov > 0)).any()
 
 
 @pytest.mark.skipif(os.name != "posix", reason="fork start method")
