@@ -219,7 +219,8 @@ T perplexity(const T* logits, std::size_t n, std::size_t k, const Index* targets
 template <typename T, typename Index>
 T perplexity(const std::vector<T>& logits, std::size_t k, const std::vector<Index>& targets) {
   if (k == 0) detail::metric_error("logits", "no classes (k == 0)");
-  if (logits.size() != targets.size() * k)
+  // Divided, not multiplied: targets.size() * k may wrap around size_t for a huge k.
+  if (logits.size() % k != 0 || logits.size() / k != targets.size())
     detail::metric_error("logits", std::to_string(logits.size()) + " values, but targets has " +
                                        std::to_string(targets.size()) + " entries of " + std::to_string(k) +
                                        " classes");

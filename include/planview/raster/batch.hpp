@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -19,8 +20,14 @@ PLANVIEW_FP_EXACT_BEGIN
 
 namespace planview {
 
+/// Largest output render_batch accepts, in elements (B * C * H * W): 2^60 - 1 on 64-bit
+/// platforms, so that the byte offset of every element of every output type (up to 8
+/// bytes) fits in std::ptrdiff_t.
+inline constexpr std::int64_t max_batch_elements = std::numeric_limits<std::ptrdiff_t>::max() / 8;
+
 /// Throws std::invalid_argument unless batch_size >= 1, every frame_index[i] lies in
-/// [0, batch_size), and check_render_args holds for the boxes and classes.
+/// [0, batch_size), batch_size * num_classes * H * W <= max_batch_elements, and
+/// check_render_args holds for the boxes and classes.
 template <typename T, typename Class, typename Index>
 void check_render_batch_args(const T* boxes_n5, const Class* classes, const Index* frame_index, std::size_t n,
                              std::int64_t batch_size, const PlanGrid<T>& grid, int num_classes) {
@@ -28,6 +35,9 @@ void check_render_batch_args(const T* boxes_n5, const Class* classes, const Inde
   check_render_args(boxes_n5, classes, n, grid, num_classes);
   if (batch_size < 1) throw std::invalid_argument("batch_size: must be >= 1");
   if (batch_size > max_pixels_per_channel) throw std::invalid_argument("batch_size: too large");
+  // C * H * W < 2^51 (check_render_args), so this product cannot overflow; B * C * H * W is never formed.
+  if (batch_size > max_batch_elements / (grid.num_pixels() * num_classes))
+    throw std::invalid_argument("batch_size: batch_size * num_classes * H * W is more than max_batch_elements");
   if (n > 0 && frame_index == nullptr) throw std::invalid_argument("frame_index: null pointer with n > 0");
   for (std::size_t i = 0; i < n; ++i)
     if (frame_index[i] < 0 || static_cast<std::int64_t>(frame_index[i]) >= batch_size)

@@ -31,6 +31,8 @@ Box<T> coverage_box_at(const T* boxes_n5, std::size_t i) {
 /// Boxes set up once per call and kept on the stack (16 KB); the uint8 path sets
 /// up further boxes again for every tile.
 constexpr std::size_t coverage_chunk = 128;
+// The sort keys pack class << 40 | row << 8 | slot: slots < 2^8, rows < H < 2^31, classes < 2^20 < 2^24.
+static_assert(coverage_chunk <= 256 && max_pixels_per_channel < (std::int64_t(1) << 31), "sort key fields overlap");
 
 /// The first coverage_chunk boxes, set up and sorted by (class, first row), so that
 /// a sweep over row tiles visits only the boxes that reach each tile.

@@ -66,6 +66,8 @@ void zero_output(Out* out, std::int64_t count) {
 
 /// Boxes set up per chunk of the fused path (on the stack: 256 x 80 bytes).
 constexpr std::size_t fused_chunk = 256;
+// The sort keys pack class << 40 | row << 9 | slot: slots < 2^9, rows < H < 2^31, classes < 2^20 < 2^24.
+static_assert(fused_chunk <= 512 && max_pixels_per_channel < (std::int64_t(1) << 31), "sort key fields overlap");
 
 #ifndef PLANVIEW_TILE_BYTES
 /// Bytes per tile of the fused path (of one channel): small enough to stay in L1.
