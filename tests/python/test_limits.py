@@ -59,3 +59,48 @@ def test_coverage_of_boxes_far_larger_than_the_grid():
     np.testing.assert_allclose(edge[:, :258], 0.0, atol=1e-12)
     np.testing.assert_allclose(edge[:, 258], 0.6, atol=1e-9)
     np.testing.assert_allclose(edge[:, 259:], 1.0, atol=1e-12)
+
+
+def test_batch_output_sizes_beyond_int64_are_refused_without_overflow():
+    # B x C x H x W up to about 2^113 elements: the memory check divides instead of multiplying,
+    # so each is refused with the documented message; batch sizes beyond int64 are out of range.
+    grid = pv.PlanGrid(size=(1, pv.max_pixels_per_channel))
+    none = np.zeros((0, 5)), np.zeros(0, int), np.zeros(0, int)
+    for batch_size in (2**31 - 1, 2**33 + 1, 2**62, 2**63 - 1):
+        with pytest.raises(ValueError, match="num_classes, grid: the output"):
+            pv.render_batch(*none, batch_size, grid, 2**20)
+    with pytest.raises(ValueError, match="batch_size: out of range"):
+        pv.render_batch(*none, 2**63, grid, 1)
+    with pytest.raises(ValueError, match="num_classes: out of range"):
+        pv.render_batch(*none, 1, grid, 2**64 + 1)
+
+
+def test_out_buffers_of_the_wrong_size_are_refused_untouched():
+    grid = pv.PlanGrid(size=(8, 4))
+    boxes, classes = [[0.0, 32.0, 0.0, 64.0, 64.0]], [0]
+    for shape in [(2, 8, 3), (2, 8, 5), (1, 8, 4), (64,), (1, 2, 8, 4), (2, 4, 8)]:
+        out = np.full(shape, 7, np.uint8)
+        with pytest.raises(ValueError, match=r"out: expected shape \(2, 8, 4\)"):
+            pv.render(boxes, classes, grid, 2, out=out)
+        assert (out == 7).all()
+    for shape in [(2, 2, 8, 4), (3, 1, 8, 4), (3, 2, 8, 4, 1), (48, 4)]:
+        out = np.full(shape, 7, np.uint8)
+        with pytest.raises(ValueError, match=r"out: expected shape \(3, 2, 8, 4\)"):
+            pv.render_batch(boxes, classes, [2], 3, grid, 2, out=out)
+        assert (out == 7).all()
+
+
+@pytest.mark.parametrize("size", [(1, 1), (1, 6), (7, 1), (1, 512), (512, 1), (3, 1)])
+def test_grids_one_pixel_wide_or_high(size):
+    # The grid is [-32, 32) x [0, 64); the box X in [-32, 0], Y in [0, 64] is its left half:
+    # the pixel centres with X < 0 are in (a centre on X = 0, width 1, lies on the box's right
+    # edge: out), and the coverages sum to half the pixel count.
+    h, w = size
+    grid = pv.PlanGrid(size=size)
+    box = [[-16.0, 32.0, 0.0, 64.0, 32.0]]
+    binary = pv.render(box, [0], grid, 1)[0]
+    centres_x = -32 + (np.arange(w) + 0.5) * 64 / w
+    expected = np.broadcast_to(centres_x < 0, (h, w))
+    assert np.array_equal(binary.astype(bool), expected)
+    cov = pv.render(box, [0], grid, 1, mode="coverage", dtype=np.float64)[0]
+    assert cov.sum() == pytest.approx(h * w / 2, rel=1e-12)
