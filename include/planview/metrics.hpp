@@ -63,6 +63,17 @@ void require_finite_values(const T* p, std::size_t n, const char* name, bool pos
   }
 }
 
+/// The checks of a pair of arrays, in this order: each non-empty and non-null (n entries),
+/// then each of its values_per_entry * n values finite (and > 0 with `positive`).
+template <typename T>
+void require_finite_pair(const T* a, const T* b, std::size_t n, std::size_t values_per_entry, const char* a_name,
+                         const char* b_name, bool positive = false, const char* what_positive = "") {
+  require_values(a, n, a_name);
+  require_values(b, n, b_name);
+  require_finite_values(a, values_per_entry * n, a_name, positive, what_positive);
+  require_finite_values(b, values_per_entry * n, b_name, positive, what_positive);
+}
+
 /// Requires two std::vector arguments to have the same size.
 template <typename T>
 void require_same_size(const std::vector<T>& a, const std::vector<T>& b, const char* a_name, const char* b_name) {
@@ -80,10 +91,7 @@ template <typename T>
 DepthErrors<T> depth_errors(const T* pred, const T* gt, std::size_t n) {
   static_assert(std::is_floating_point_v<T>, "depth_errors: T must be a floating-point type");
   using A = metric_accumulator_t<T>;
-  detail::require_values(pred, n, "pred");
-  detail::require_values(gt, n, "gt");
-  detail::require_finite_values(pred, n, "pred", true, "depths must be positive");
-  detail::require_finite_values(gt, n, "gt", true, "depths must be positive");
+  detail::require_finite_pair(pred, gt, n, 1, "pred", "gt", true, "depths must be positive");
   const A t1 = A(1.25), t2 = t1 * t1, t3 = t2 * t1;  // exact: 5/4, 25/16, 125/64
   A abs_rel = 0, sq_rel = 0, sq = 0, sq_log = 0;
   std::size_t c1 = 0, c2 = 0, c3 = 0;
@@ -120,10 +128,7 @@ template <typename T>
 T orientation_score(const T* pred_yaw, const T* gt_yaw, std::size_t n) {
   static_assert(std::is_floating_point_v<T>, "orientation_score: T must be a floating-point type");
   using A = metric_accumulator_t<T>;
-  detail::require_values(pred_yaw, n, "pred_yaw");
-  detail::require_values(gt_yaw, n, "gt_yaw");
-  detail::require_finite_values(pred_yaw, n, "pred_yaw", false, "");
-  detail::require_finite_values(gt_yaw, n, "gt_yaw", false, "");
+  detail::require_finite_pair(pred_yaw, gt_yaw, n, 1, "pred_yaw", "gt_yaw");
   A sum = 0;
   for (std::size_t i = 0; i < n; ++i) sum += (A(1) + std::cos(A(pred_yaw[i]) - A(gt_yaw[i]))) / A(2);
   return T(sum / A(n));
@@ -146,10 +151,7 @@ template <typename T>
 T dimension_score(const T* pred_lwh, const T* gt_lwh, std::size_t n) {
   static_assert(std::is_floating_point_v<T>, "dimension_score: T must be a floating-point type");
   using A = metric_accumulator_t<T>;
-  detail::require_values(pred_lwh, n, "pred_lwh");
-  detail::require_values(gt_lwh, n, "gt_lwh");
-  detail::require_finite_values(pred_lwh, 3 * n, "pred_lwh", true, "dimensions must be positive");
-  detail::require_finite_values(gt_lwh, 3 * n, "gt_lwh", true, "dimensions must be positive");
+  detail::require_finite_pair(pred_lwh, gt_lwh, n, 3, "pred_lwh", "gt_lwh", true, "dimensions must be positive");
   A sum = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const T* p = pred_lwh + 3 * i;
