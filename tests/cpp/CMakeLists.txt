@@ -42,13 +42,16 @@ endforeach()
 # owns: the sanitizer build (tools/sanitizers.sh) turns them off.
 option(PLANVIEW_ALLOCATION_TESTS "Build the tests that count heap allocations" ON)
 if(PLANVIEW_ALLOCATION_TESTS)
-  add_executable(planview_alloc_tests test_raster_alloc.cpp)
+  # The counting operator new (allocation_counter.cpp), compiled once for both executables.
+  add_library(planview_allocation_counter OBJECT allocation_counter.cpp)
+  planview_warnings(planview_allocation_counter)
+  add_executable(planview_alloc_tests test_raster_alloc.cpp $<TARGET_OBJECTS:planview_allocation_counter>)
   target_link_libraries(planview_alloc_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
   planview_warnings(planview_alloc_tests)
   catch_discover_tests(planview_alloc_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
 
   # The map layers' allocation test, its own executable for the same reason.
-  add_executable(planview_layers_alloc_tests test_layers_alloc.cpp)
+  add_executable(planview_layers_alloc_tests test_layers_alloc.cpp $<TARGET_OBJECTS:planview_allocation_counter>)
   target_link_libraries(planview_layers_alloc_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
   planview_warnings(planview_layers_alloc_tests)
   catch_discover_tests(planview_layers_alloc_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)

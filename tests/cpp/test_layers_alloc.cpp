@@ -1,37 +1,18 @@
 // Map layers without heap allocation: draw_polyline and draw_polyline's checks allocate
 // nothing; fill_polygon and fill_polygon_coverage allocate nothing once their scratch has
-// grown to the polygon (reused across calls). This executable replaces the global
-// operator new to count allocations around the calls.
-#include <atomic>
+// grown to the polygon (reused across calls). This executable links
+// allocation_counter.cpp, whose global operator new counts allocations around the calls.
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
+#include "allocation_counter.hpp"
 #include "planview/raster/polygon.hpp"
 #include "planview/raster/polyline.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+using pvtest::allocation_count;
 
 TEMPLATE_TEST_CASE("layers: polygons and polylines make no heap allocation", "[layers][alloc]", float, double) {
   using T = TestType;
@@ -55,7 +36,7 @@ TEMPLATE_TEST_CASE("layers: polygons and polylines make no heap allocation", "[l
   planview::fill_polygon_coverage(star.data(), 40, grid, 1.0, out.data(), scratch);
   planview::draw_polyline_coverage(line.data(), static_cast<const double*>(nullptr), 30, T(0.5), grid, 1.0, out.data(),
                                    scratch);
-  const long before = g_allocations.load();
+  const long before = allocation_count();
   for (int k = 0; k < 3; ++k) {
     planview::fill_polygon(star.data(), 40, grid, 1.0f, out.data(), scratch);
     planview::fill_polygon_coverage(star.data(), 40, grid, 0.5, out.data(), scratch);
@@ -65,11 +46,11 @@ TEMPLATE_TEST_CASE("layers: polygons and polylines make no heap allocation", "[l
     planview::draw_polyline_coverage(line.data(), static_cast<const double*>(nullptr), 30, T(0.4), grid, 1.0,
                                      out.data(), scratch);
   }
-  CHECK(g_allocations.load() == before);
+  CHECK(allocation_count() == before);
   // The counter sees allocations: a fresh scratch must grow.
   planview::PolygonScratch fresh;
   planview::fill_polygon(star.data(), 40, grid, 1.0f, out.data(), fresh);
-  CHECK(g_allocations.load() > before);
+  CHECK(allocation_count() > before);
   double total = 0;
   for (float x : out) total += x;
   CHECK(total > 1000);  // something was drawn

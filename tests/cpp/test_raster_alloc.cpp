@@ -1,47 +1,17 @@
 // render_boxes and render_coverage (the pointer overloads) make no heap allocation: this executable
-// replaces the global operator new to count allocations around the call.
+// links allocation_counter.cpp, whose global operator new counts allocations around the call.
 #include <algorithm>
-#include <atomic>
 #include <cstdint>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
+#include "allocation_counter.hpp"
 #include "planview/raster/coverage.hpp"
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/render.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t size, std::align_val_t align) {
-  ++g_allocations;
-  const std::size_t a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size, std::align_val_t align) { return operator new(size, align); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+using pvtest::allocation_count;
 
 TEMPLATE_TEST_CASE("render_boxes makes no heap allocation", "[raster][alloc]", float, double) {
   using T = TestType;
@@ -59,17 +29,17 @@ TEMPLATE_TEST_CASE("render_boxes makes no heap allocation", "[raster][alloc]", f
   std::vector<float> outf(out8.size());
   const std::vector<planview::SimdBackend> backends = planview::supported_simd_backends();
   (void)planview::simd_backend();  // the dispatch state's one-time initialisation
-  const long before = g_allocations.load();
+  const long before = allocation_count();
   planview::render_boxes(boxes.data(), classes.data(), classes.size(), grid, 3, out8.data());
   planview::render_boxes(boxes.data(), classes.data(), classes.size(), grid, 3, outf.data());
   for (planview::SimdBackend b : backends)
     planview::render_boxes(b, boxes.data(), classes.data(), classes.size(), grid, 3, out8.data());
-  const long after = g_allocations.load();
+  const long after = allocation_count();
   CHECK(after - before == 0);
   // The counter works: a vector allocates.
-  const long v0 = g_allocations.load();
+  const long v0 = allocation_count();
   std::vector<int> probe(10);
-  CHECK(g_allocations.load() - v0 >= 1);
+  CHECK(allocation_count() - v0 >= 1);
   CHECK(out8[static_cast<std::size_t>(grid.num_pixels())] <= 1);  // keep the renders observable
   CHECK(std::count(out8.begin(), out8.end(), std::uint8_t(1)) > 1000);
 }
@@ -88,13 +58,13 @@ TEMPLATE_TEST_CASE("render_coverage makes no heap allocation", "[coverage][alloc
   std::vector<std::uint8_t> out8(static_cast<std::size_t>(3 * grid.num_pixels()));
   std::vector<float> outf(out8.size());
   std::vector<double> outd(out8.size());
-  const long before = g_allocations.load();
+  const long before = allocation_count();
   for (planview::CoverageCombine combine : {planview::CoverageCombine::sum, planview::CoverageCombine::max}) {
     planview::render_coverage(boxes.data(), classes.data(), classes.size(), grid, 3, out8.data(), combine);
     planview::render_coverage(boxes.data(), classes.data(), classes.size(), grid, 3, outf.data(), combine);
     planview::render_coverage(boxes.data(), classes.data(), classes.size(), grid, 3, outd.data(), combine);
   }
-  const long after = g_allocations.load();
+  const long after = allocation_count();
   CHECK(after - before == 0);
   CHECK(std::count(out8.begin(), out8.end(), std::uint8_t(255)) > 1000);  // keep the renders observable
   CHECK(std::count(outf.begin(), outf.end(), 1.0f) > 1000);
