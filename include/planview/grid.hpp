@@ -36,7 +36,8 @@ struct PlanGrid {
 
   /// A grid of height x width pixels over [x0, x1) x [y0, y1).
   /// Throws std::invalid_argument (naming the argument) for sizes < 1, more than
-  /// max_pixels_per_channel pixels, non-finite, empty or inverted ranges.
+  /// max_pixels_per_channel pixels, non-finite, empty or inverted ranges, and pixels so
+  /// small that the grid's extent overflows in pixel units.
   PlanGrid(std::int64_t height_, std::int64_t width_, T x0_, T x1_, T y0_, T y1_)
       : height(height_), width(width_), x0(x0_), x1(x1_), y0(y0_), y1(y1_) {
     validate();
@@ -54,6 +55,11 @@ struct PlanGrid {
     if (!(pixel_width() > T(0) && pixel_height() > T(0) && std::isfinite(T(1) / pixel_width()) &&
           std::isfinite(T(1) / pixel_height())))
       throw std::invalid_argument("size: pixel size underflows the scalar type");
+    // The coverage rasterizer works in pixel units (in double): points within a few grid
+    // diagonals must stay finite there, which fails only for absurd aspect ratios (~1e307).
+    const double span = (double(x1) - double(x0)) + (double(y1) - double(y0));
+    if (!(std::isfinite(4 * span / double(pixel_width())) && std::isfinite(4 * span / double(pixel_height()))))
+      throw std::invalid_argument("size: pixel size too small for the grid's extent (pixel units overflow)");
   }
 
   /// Metres per pixel along X.

@@ -250,3 +250,33 @@ TEST_CASE("perplexity's vector overload: a class count whose product with N wrap
   // Sizes that do match still work: 4 logits, 2 targets of 2 classes: ln 2 each.
   CHECK(planview::perplexity(logits, 2, std::vector<int>{0, 1}) == Approx(0.6931471805599453).epsilon(1e-12));
 }
+
+TEST_CASE("grids whose extent overflows in pixel units are refused; just inside, coverage stays exact",
+          "[limits][grid][coverage]") {
+  // Regression (fuzz/regressions/render/subnormal-pixel-width-coverage): 12 columns over
+  // 7.2e-308 m make pixels 6e-309 m wide, so the 404 m tall grid is ~7e310 pixel widths tall:
+  // the coverage rasterizer's pixel units overflowed to infinity and covered centres got 0.
+  require_invalid_argument([] { planview::PlanGridd(51, 12, 0.0, 7.2467007546494243e-308, 59.984375, 464.21875); },
+                           "size");
+  require_invalid_argument([] { planview::PlanGridd(4, 4, 0.0, 1e-305, 0.0, 1000.0); }, "size");
+  require_invalid_argument([] { planview::PlanGridd(4, 4, 0.0, 1000.0, 0.0, 1e-305); }, "size");
+  // 4 x 4 over 1e-300 m x 1000 m (4 * extent / pixel width = 1.6e304) is accepted and works:
+  // a 1e144 m square over it covers everything; a box X in [1e-300 / 4, 3e-300 / 4] (columns 1
+  // and 2), Y in [450, 550] (a fifth of rows 1 and 2, each 250 m) covers 4 x 0.2 and no centre.
+  const planview::PlanGridd g(4, 4, 0.0, 1e-300, 0.0, 1000.0);
+  const double boxes[10] = {0.0, 500.0, 0.3, 1e144, 1e144, 0.5e-300, 500.0, 0.0, 100.0, 0.5e-300};
+  const std::int32_t cls[2] = {0, 1};
+  std::vector<double> cov(32, -1.0);
+  planview::render_coverage(boxes, cls, 2, g, 2, cov.data());
+  std::vector<std::uint8_t> binary(32, 7);
+  planview::render_boxes(boxes, cls, 2, g, 2, binary.data());
+  for (int p = 0; p < 16; ++p) {
+    INFO("pixel " << p);
+    const int r = p / 4, c = p % 4;
+    CHECK(cov[std::size_t(p)] == Approx(1.0).epsilon(1e-12));
+    CHECK(int(binary[std::size_t(p)]) == 1);
+    const bool part = (r == 1 || r == 2) && (c == 1 || c == 2);
+    CHECK(cov[std::size_t(16 + p)] == Approx(part ? 0.2 : 0.0).margin(1e-9));
+    CHECK(int(binary[std::size_t(16 + p)]) == 0);
+  }
+}

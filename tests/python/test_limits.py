@@ -104,3 +104,13 @@ def test_grids_one_pixel_wide_or_high(size):
     assert np.array_equal(binary.astype(bool), expected)
     cov = pv.render(box, [0], grid, 1, mode="coverage", dtype=np.float64)[0]
     assert cov.sum() == pytest.approx(h * w / 2, rel=1e-12)
+
+
+def test_grids_whose_extent_overflows_in_pixel_units_are_refused():
+    # Regression (fuzz): pixels 6e-309 m wide on a 404 m tall grid put the grid ~7e310 pixel
+    # widths tall; coverage then lost every pixel. Such grids are refused; 1e-300 m still works.
+    with pytest.raises(ValueError, match="size: pixel size too small for the grid's extent"):
+        pv.PlanGrid(size=(51, 12), x_range=(0.0, 7.2467007546494243e-308), y_range=(59.984375, 464.21875))
+    grid = pv.PlanGrid(size=(4, 4), x_range=(0.0, 1e-300), y_range=(0.0, 1000.0))
+    cov = pv.render([[0.0, 500.0, 0.3, 1e144, 1e144]], [0], grid, 1, mode="coverage", dtype=np.float64)
+    np.testing.assert_allclose(cov, 1.0, rtol=1e-12)
