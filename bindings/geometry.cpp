@@ -256,7 +256,8 @@ void bind_geometry(py::module_& m) {
       .def(py::init(&make_grid), py::arg("size") = std::make_pair(512, 512),
            py::arg("x_range") = std::make_pair(-32.0, 32.0), py::arg("y_range") = std::make_pair(0.0, 64.0),
            "A grid of size (H, W) over x_range x y_range. Raises ValueError for sizes < 1, more than\n"
-           "max_pixels_per_channel pixels, or empty, inverted or non-finite ranges.")
+           "max_pixels_per_channel pixels, empty, inverted or non-finite ranges, or pixels so small that the\n"
+           "grid's extent overflows in pixel units.")
       .def_property_readonly("size", [](const GridD& g) { return py::make_tuple(g.height, g.width); },
                              "(H, W) in pixels.")
       .def_property_readonly("height", [](const GridD& g) { return g.height; }, "H, rows.")

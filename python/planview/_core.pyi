@@ -166,7 +166,8 @@ class PlanGrid(metaclass=_pybind11_type):
         y_range: tuple[_Float, _Float] = (0.0, 64.0),
     ) -> None:
         """A grid of size (H, W) over x_range x y_range. Raises ValueError for sizes < 1, more than
-        max_pixels_per_channel pixels, or empty, inverted or non-finite ranges."""
+        max_pixels_per_channel pixels, empty, inverted or non-finite ranges, or pixels so small that the
+        grid's extent overflows in pixel units."""
 
     @property
     def size(self) -> tuple[int, int]:
