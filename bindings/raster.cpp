@@ -297,7 +297,7 @@ void bind_raster(py::module_& m) {
   // PLANVIEW_ISA may only lower the backend; a typo should not pass unnoticed.
   if (const char* env = std::getenv("PLANVIEW_ISA")) {
     const SimdBackend wanted = parse_simd_backend(env);  // ValueError for an unknown name
-    if (int(wanted) > int(best_simd_backend()))
+    if (!simd_backend_supported(wanted))
       throw py::import_error(std::string("PLANVIEW_ISA=") + env + " is not supported on this CPU (best: " +
                              simd_backend_name(best_simd_backend()) + ")");
   }
@@ -309,7 +309,7 @@ void bind_raster(py::module_& m) {
 
   m.def(
       "simd_backend", [] { return std::string(simd_backend_name(simd_backend())); },
-      "The SIMD kernel in use: 'scalar', 'sse2', 'avx2' or 'avx512'. By default the fastest this CPU\n"
+      "The SIMD kernel in use: 'scalar', 'sse2', 'avx2', 'avx512' or 'neon'. By default the fastest this CPU\n"
       "supports (AVX2 is preferred to AVX-512, which measured slower), unless PLANVIEW_ISA (read at\n"
       "import) or set_simd_backend chose another. All give identical images.");
   m.def(

@@ -379,8 +379,8 @@ def render_batch(
     out: npt.NDArray[Any] | None = None,
     threads: int = 0,
 ) -> npt.NDArray[Any]: ...
-def simd_backend() -> Literal["scalar", "sse2", "avx2", "avx512"]:
-    """The SIMD kernel in use: 'scalar', 'sse2', 'avx2' or 'avx512'. By default the fastest this CPU
+def simd_backend() -> Literal["scalar", "sse2", "avx2", "avx512", "neon"]:
+    """The SIMD kernel in use: 'scalar', 'sse2', 'avx2', 'avx512' or 'neon'. By default the fastest this CPU
     supports (AVX2 is preferred to AVX-512, which measured slower), unless PLANVIEW_ISA (read at
     import) or set_simd_backend chose another. All give identical images."""
 

@@ -32,7 +32,7 @@ target_link_libraries(planview_tests PRIVATE planview_catch_main planview::planv
 planview_warnings(planview_tests)
 catch_discover_tests(planview_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
 # The PLANVIEW_ISA environment variable, read once per process.
-foreach(_pv_isa scalar sse2 avx2 avx512 bogus)
+foreach(_pv_isa scalar sse2 avx2 avx512 neon bogus)
   add_test(NAME "cpp/PLANVIEW_ISA=${_pv_isa}" COMMAND planview_tests "PLANVIEW_ISA selects the backend")
   set_tests_properties("cpp/PLANVIEW_ISA=${_pv_isa}" PROPERTIES ENVIRONMENT "PLANVIEW_ISA=${_pv_isa}" LABELS cpp)
 endforeach()
@@ -54,6 +54,10 @@ if(PLANVIEW_ALLOCATION_TESTS)
 endif()
 
 # --- Consumers: examples/cpp_consumer built three ways, with identical output -------------
+# A cross build (tools/cross-arm64.sh) runs the unit tests under an emulator only.
+if(CMAKE_CROSSCOMPILING)
+  return()
+endif()
 set(_pv_consumer_work "${CMAKE_CURRENT_BINARY_DIR}/consumers")
 set(_pv_consumer_script "${CMAKE_CURRENT_SOURCE_DIR}/cmake/run_consumer.cmake")
 set(_pv_consumer_flags "-Wall -Wextra -Wpedantic")

@@ -156,8 +156,19 @@ inline void report(const Stats& st, const std::string& what) {
   CHECK(st.ambiguous * 1000 < st.compared);
 }
 
+/// Uniform on [lo, hi) from 53 random bits: unlike std::uniform_real_distribution<long
+/// double>, it draws the same numbers where long double is 64 bits (x86) or 113 (AArch64),
+/// so the random scenes are the same on both.
+struct UniformReal {
+  long double lo, hi;
+  UniformReal(long double lo_, long double hi_) : lo(lo_), hi(hi_) {}
+  long double operator()(std::mt19937_64& rng) const {
+    return lo + (hi - lo) * (static_cast<long double>(rng() >> 11) * 0x1p-53L);
+  }
+};
+
 inline long double log_uniform(std::mt19937_64& rng, long double lo, long double hi) {
-  std::uniform_real_distribution<long double> u(std::log(lo), std::log(hi));
+  const UniformReal u(std::log(lo), std::log(hi));
   return std::exp(u(rng));
 }
 
@@ -166,7 +177,7 @@ inline long double log_uniform(std::mt19937_64& rng, long double lo, long double
 template <typename T>
 planview::PlanGrid<T> random_grid(std::mt19937_64& rng, std::int64_t max_side = 80) {
   std::uniform_int_distribution<std::int64_t> size(1, max_side);
-  std::uniform_real_distribution<long double> where(-1.5L, 0.5L);
+  const UniformReal where(-1.5L, 0.5L);
   const std::int64_t h = rng() % 8 == 0 ? 1 + std::int64_t(rng() % 3) : size(rng);
   const std::int64_t w = rng() % 8 == 0 ? 1 + std::int64_t(rng() % 3) : size(rng);
   const long double sx = log_uniform(rng, 0.01L, 3), sy = sx * log_uniform(rng, 0.25L, 4);
@@ -183,7 +194,7 @@ planview::Box<T> random_box(std::mt19937_64& rng, const planview::PlanGrid<T>& g
   const long double x0 = g.x0, x1 = g.x1, y0 = g.y0, y1 = g.y1;
   const long double spanx = x1 - x0, spany = y1 - y0;
   const long double sx = spanx / g.width, sy = spany / g.height, px = std::min(sx, sy);
-  std::uniform_real_distribution<long double> unit(0, 1);
+  const UniformReal unit(0, 1);
   long double yaw;
   switch (rng() % 6) {
     case 0: {  // a multiple of pi/2, sometimes nudged by a tiny amount

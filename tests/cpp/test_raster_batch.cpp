@@ -100,18 +100,29 @@ TEST_CASE("render_batch rejects bad frame indices and batch sizes and writes not
 
 TEST_CASE("SIMD backend names, support and selection", "[raster][simd]") {
   using planview::SimdBackend;
-  for (SimdBackend b : {SimdBackend::scalar, SimdBackend::sse2, SimdBackend::avx2, SimdBackend::avx512})
+  for (SimdBackend b : planview::all_simd_backends)
     CHECK(planview::parse_simd_backend(planview::simd_backend_name(b)) == b);
   CHECK(std::string(planview::simd_backend_name(SimdBackend::scalar)) == "scalar");
   CHECK(std::string(planview::simd_backend_name(SimdBackend::avx512)) == "avx512");
-  require_invalid_argument([] { planview::parse_simd_backend("neon"); }, "backend");
+  CHECK(std::string(planview::simd_backend_name(SimdBackend::neon)) == "neon");
+  CHECK(std::string(planview::simd_backend_name(SimdBackend(99))) == "unknown");
+  require_invalid_argument([] { planview::parse_simd_backend("altivec"); }, "backend");
   require_invalid_argument([] { planview::parse_simd_backend(""); }, "backend");
 
+  // Which backends exist depends only on the architecture (and, on x86-64, the CPU).
   const auto all = planview::supported_simd_backends();
   REQUIRE(!all.empty());
   CHECK(all.front() == SimdBackend::scalar);
   CHECK(all.back() == planview::best_simd_backend());
-  for (std::size_t i = 0; i < all.size(); ++i) CHECK(int(all[i]) == int(i));
+#if defined(__aarch64__)
+  CHECK(all == std::vector<SimdBackend>{SimdBackend::scalar, SimdBackend::neon});
+#elif defined(__x86_64__)
+  for (std::size_t i = 0; i < all.size(); ++i) CHECK(int(all[i]) == int(i));  // scalar, sse2, ... up to the best
+  CHECK(all.size() >= 2);                                                      // SSE2 is part of x86-64
+  CHECK(!planview::simd_backend_supported(SimdBackend::neon));
+#endif
+  for (SimdBackend b : planview::all_simd_backends)
+    CHECK(planview::simd_backend_supported(b) == (std::find(all.begin(), all.end(), b) != all.end()));
 
   const SimdBackend before = planview::simd_backend();
   for (SimdBackend b : all) {
@@ -137,9 +148,10 @@ TEST_CASE("PLANVIEW_ISA selects the backend", "[raster][simd][env]") {
   const std::pair<const char*, planview::SimdBackend> names[] = {{"scalar", planview::SimdBackend::scalar},
                                                                  {"sse2", planview::SimdBackend::sse2},
                                                                  {"avx2", planview::SimdBackend::avx2},
-                                                                 {"avx512", planview::SimdBackend::avx512}};
+                                                                 {"avx512", planview::SimdBackend::avx512},
+                                                                 {"neon", planview::SimdBackend::neon}};
   for (const auto& [name, backend] : names)
-    if (env && std::string(env) == name && int(backend) <= int(best)) want = backend;
+    if (env && std::string(env) == name && planview::simd_backend_supported(backend)) want = backend;
   INFO("PLANVIEW_ISA=" << (env ? env : "(unset)"));
   CHECK(planview::simd_backend() == want);
 }

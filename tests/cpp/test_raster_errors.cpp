@@ -138,10 +138,15 @@ TEST_CASE("render_boxes rejects an unsupported backend and writes nothing", "[ra
   const double box[5] = {1, 1, 0, 1, 1};
   const std::int32_t cls = 0;
   std::vector<std::uint8_t> out(16, 7);
-  for (int bad : {-1, 4, 99}) {
-    INFO("backend " << bad);
+  // Values outside the enum, and the other architecture's backends.
+  std::vector<int> bad = {-1, 5, 99};
+  for (planview::SimdBackend b : planview::all_simd_backends)
+    if (!planview::simd_backend_supported(b)) bad.push_back(int(b));
+  CHECK(bad.size() >= 4);  // x86-64 lacks neon, AArch64 the x86 backends
+  for (int b : bad) {
+    INFO("backend " << b);
     require_invalid_argument(
-        [&] { planview::render_boxes(planview::SimdBackend(bad), box, &cls, 1, g, 1, out.data()); }, "backend");
+        [&] { planview::render_boxes(planview::SimdBackend(b), box, &cls, 1, g, 1, out.data()); }, "backend");
   }
   CHECK(std::count(out.begin(), out.end(), 7) == 16);
 }

@@ -209,7 +209,7 @@ def test_render_batch_out_wrong_dtype_layout():
 def test_simd_backend_switch():
     names = pv.simd_backends()
     assert names[0] == "scalar" and len(set(names)) == len(names)
-    assert set(names) <= {"scalar", "sse2", "avx2", "avx512"}
+    assert set(names) <= {"scalar", "sse2", "avx2", "avx512", "neon"}
     current = pv.simd_backend()
     assert current in names
     try:

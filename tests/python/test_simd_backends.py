@@ -9,6 +9,7 @@ boxes, boxes on and beyond the grid's edges, every output dtype.
 from __future__ import annotations
 
 import os
+import platform
 import subprocess
 import sys
 
@@ -120,3 +121,11 @@ def test_planview_isa_typo_fails_at_import():
     result = _import_with_isa("avx3")
     assert result.returncode != 0
     assert "unknown SIMD backend 'avx3'" in result.stderr
+
+
+def test_planview_isa_of_another_architecture_fails_at_import():
+    # A known name this CPU cannot run (neon on x86-64, avx2 on AArch64) is refused too.
+    other = "avx2" if platform.machine().lower() in ("aarch64", "arm64") else "neon"
+    result = _import_with_isa(other)
+    assert result.returncode != 0
+    assert f"PLANVIEW_ISA={other} is not supported on this CPU" in result.stderr

@@ -26,6 +26,15 @@
 #define PLANVIEW_TARGET(isa)
 #endif
 
+// NEON (Advanced SIMD) is part of every AArch64 CPU: its kernel needs no CPUID check
+// and no target attribute.
+#if defined(__aarch64__) && defined(__ARM_NEON) && (defined(__GNUC__) || defined(__clang__)) && \
+    !defined(PLANVIEW_NO_SIMD)
+#define PLANVIEW_ARM_NEON 1
+#else
+#define PLANVIEW_ARM_NEON 0
+#endif
+
 #if defined(__GNUC__) || defined(__clang__)
 #define PLANVIEW_NOINLINE __attribute__((noinline))
 #define PLANVIEW_ALWAYS_INLINE inline __attribute__((always_inline))

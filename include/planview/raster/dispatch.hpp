@@ -1,9 +1,10 @@
 // Run-time choice of the SIMD kernel, in the simdjson style: the best kernel the
 // CPU supports (default_simd_backend), chosen once by CPUID; the environment
-// variable PLANVIEW_ISA (scalar, sse2, avx2, avx512) selects another supported one; set_simd_backend overrides it
-// for tests and benchmarks. The scalar kernel is always present. A build that
-// defines __AVX2__ (or __AVX512F__) compiles those kernels in statically and
-// takes them without CPUID.
+// variable PLANVIEW_ISA (scalar, sse2, avx2, avx512, neon) selects another supported
+// one; set_simd_backend overrides it for tests and benchmarks. The scalar kernel is
+// always present. A build that defines __AVX2__ (or __AVX512F__) compiles those
+// kernels in statically and takes them without CPUID; on AArch64 the NEON kernel is
+// always supported.
 #pragma once
 
 #include <atomic>
@@ -14,35 +15,45 @@
 #include <vector>
 
 #include "planview/detail/config.hpp"
+#include "planview/raster/kernels/neon.hpp"
 #include "planview/raster/kernels/scalar.hpp"
 #include "planview/raster/kernels/setup_avx2.hpp"
 #include "planview/raster/kernels/x86.hpp"
 
 namespace planview {
 
-/// The rasterizer's kernels, lowest first.
-enum class SimdBackend : int { scalar = 0, sse2 = 1, avx2 = 2, avx512 = 3 };
+/// The rasterizer's kernels: scalar, then the x86-64 ones lowest first, then AArch64's.
+enum class SimdBackend : int { scalar = 0, sse2 = 1, avx2 = 2, avx512 = 3, neon = 4 };
 
-/// The backend's name: "scalar", "sse2", "avx2" or "avx512".
+/// Every backend there is, in enum order (supported here or not).
+inline constexpr SimdBackend all_simd_backends[] = {SimdBackend::scalar, SimdBackend::sse2, SimdBackend::avx2,
+                                                    SimdBackend::avx512, SimdBackend::neon};
+
+/// The backend's name: "scalar", "sse2", "avx2", "avx512" or "neon" ("unknown" for
+/// a value outside the enum).
 inline const char* simd_backend_name(SimdBackend b) {
   switch (b) {
+    case SimdBackend::scalar: return "scalar";
     case SimdBackend::sse2: return "sse2";
     case SimdBackend::avx2: return "avx2";
     case SimdBackend::avx512: return "avx512";
-    default: return "scalar";
+    case SimdBackend::neon: return "neon";
   }
+  return "unknown";
 }
 
 /// The backend called name; throws std::invalid_argument for an unknown name.
 inline SimdBackend parse_simd_backend(const std::string& name) {
-  for (SimdBackend b : {SimdBackend::scalar, SimdBackend::sse2, SimdBackend::avx2, SimdBackend::avx512})
+  for (SimdBackend b : all_simd_backends)
     if (name == simd_backend_name(b)) return b;
-  throw std::invalid_argument("backend: unknown SIMD backend '" + name + "' (scalar, sse2, avx2, avx512)");
+  throw std::invalid_argument("backend: unknown SIMD backend '" + name + "' (scalar, sse2, avx2, avx512, neon)");
 }
 
 /// The best backend this CPU (and this build) supports.
 inline SimdBackend best_simd_backend() {
-#if PLANVIEW_X86_SIMD
+#if PLANVIEW_ARM_NEON
+  return SimdBackend::neon;
+#elif PLANVIEW_X86_SIMD
 #if defined(__AVX512F__)
   return SimdBackend::avx512;
 #else
@@ -70,10 +81,20 @@ inline SimdBackend default_simd_backend() {
   return best == SimdBackend::avx512 ? SimdBackend::avx2 : best;
 }
 
-/// Every backend usable here, lowest first.
+/// Whether this CPU and build can run backend b: scalar always; on x86-64 every
+/// x86 backend up to the best; on AArch64 neon.
+inline bool simd_backend_supported(SimdBackend b) {
+  if (b == SimdBackend::scalar) return true;
+  const SimdBackend best = best_simd_backend();
+  if (best == SimdBackend::neon) return b == SimdBackend::neon;
+  return int(b) > 0 && int(b) <= int(best) && int(best) <= int(SimdBackend::avx512);
+}
+
+/// Every backend usable here, lowest first (scalar first, best_simd_backend() last).
 inline std::vector<SimdBackend> supported_simd_backends() {
   std::vector<SimdBackend> all;
-  for (int b = 0; b <= int(best_simd_backend()); ++b) all.push_back(SimdBackend(b));
+  for (SimdBackend b : all_simd_backends)
+    if (simd_backend_supported(b)) all.push_back(b);
   return all;
 }
 
@@ -87,8 +108,8 @@ inline std::atomic<int>& simd_backend_state() {
     int chosen = int(default_simd_backend());
     if (const char* env = std::getenv("PLANVIEW_ISA")) {
       try {
-        const int wanted = int(parse_simd_backend(env));
-        if (wanted <= int(best_simd_backend())) chosen = wanted;
+        const SimdBackend wanted = parse_simd_backend(env);
+        if (simd_backend_supported(wanted)) chosen = int(wanted);
       } catch (const std::invalid_argument&) {
       }
     }
@@ -105,7 +126,7 @@ inline SimdBackend simd_backend() { return SimdBackend(detail::simd_backend_stat
 /// Selects the backend for later calls (all threads) and returns the previous one.
 /// Throws std::invalid_argument if this CPU or build does not support it.
 inline SimdBackend set_simd_backend(SimdBackend b) {
-  if (int(b) < 0 || int(b) > int(best_simd_backend()))
+  if (!simd_backend_supported(b))
     throw std::invalid_argument(std::string("backend: ") + simd_backend_name(b) + " is not supported on this CPU");
   return SimdBackend(detail::simd_backend_state().exchange(int(b)));
 }
@@ -126,6 +147,9 @@ FillBoxKernel<double, Out> fill_box_kernel(SimdBackend backend, const double*) {
     case SimdBackend::avx512: return &avx512::fill_box<Out>;
     case SimdBackend::avx2: return &avx2::fill_box<Out>;
     case SimdBackend::sse2: return &sse2::fill_box<Out>;
+#endif
+#if PLANVIEW_ARM_NEON
+    case SimdBackend::neon: return &neon::fill_box<Out>;
 #endif
     default: return &scalar::fill_box<double, Out>;
   }

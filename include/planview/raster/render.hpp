@@ -168,7 +168,7 @@ void render_boxes(const T* boxes_n5, const Class* classes, std::size_t n, const 
 template <typename T, typename Class, typename Out>
 void render_boxes(SimdBackend backend, const T* boxes_n5, const Class* classes, std::size_t n,
                   const PlanGrid<T>& grid, int num_classes, Out* out) {
-  if (int(backend) < 0 || int(backend) > int(best_simd_backend()))
+  if (!simd_backend_supported(backend))
     throw std::invalid_argument(std::string("backend: ") + simd_backend_name(backend) + " is not supported");
   check_render_args(boxes_n5, classes, n, grid, num_classes);
   detail::render_frame(backend, boxes_n5, classes, static_cast<const std::size_t*>(nullptr), n, grid, num_classes,
