@@ -4,7 +4,9 @@
     python benchmarks/compare.py --quick         # smoke run (CI): a few repetitions, nothing asserted
 
 Every method starts from the same (N, 5) box array (x, y, yaw, length, width) and class ids
-and ends with filled (C, H, W) channels in a reused output buffer. Methods run interleaved,
+and ends with filled (C, H, W) channels in a reused output buffer; every call renders the next of 16
+scenes of different random boxes (as a data loader would), the same sequence for every method.
+Methods run interleaved,
 round by round, so machine noise hits all of them alike; the table reports medians and
 ratios within this one run. Scenes (issue 3):
 
@@ -84,10 +86,36 @@ def corners_px(boxes: np.ndarray, grid: pv.PlanGrid) -> np.ndarray:
     return np.stack([m[0, 0] * px + m[0, 2], m[1, 1] * py + m[1, 2]], axis=-1)
 
 
-def make_methods(boxes, classes, grid, num_classes, dtype, peers=True, coverage=False):
-    """name -> zero-argument callable rendering the scene into a reused buffer."""
+FRAMES = 16  # scenes cycled through per method (different boxes every call, as in a data loader)
+
+
+def make_methods(frames, grid, num_classes, dtype, peers=True, coverage=False):
+    """(name -> zero-argument callable, name -> callable for frames[0] only, out).
+
+    Each call of a method renders the next of frames ((boxes, classes) pairs), cycling, into
+    one reused buffer out: a data loader never renders the same boxes twice, and a benchmark
+    that does lets the CPU's branch predictor learn the frame."""
     h, w = grid.size
     out = np.zeros((num_classes, h, w), dtype)
+    per_frame = [_frame_methods(b, c, grid, num_classes, out, peers, coverage) for b, c in frames]
+
+    def cycling(name):
+        calls = [m[name] for m in per_frame]
+        state = {"k": 0}
+
+        def call():
+            k = state["k"]
+            state["k"] = (k + 1) % len(calls)
+            calls[k]()
+
+        return call
+
+    return {name: cycling(name) for name in per_frame[0]}, per_frame[0], out
+
+
+def _frame_methods(boxes, classes, grid, num_classes, out, peers, coverage):
+    """name -> zero-argument callable rendering this one scene into out."""
+    h, w = grid.size
     methods = {}
     methods["floor: out.fill(0)"] = lambda: out.fill(0)
     for backend in pv.simd_backends():
@@ -100,7 +128,7 @@ def make_methods(boxes, classes, grid, num_classes, dtype, peers=True, coverage=
     if coverage:
         methods = {k: v for k, v in methods.items() if k.startswith("floor")}
 
-        def binary(dtype=dtype):
+        def binary():
             pv.render(boxes, classes, grid, num_classes, out=out)
 
         methods["planview binary (same dtype)"] = binary
@@ -123,9 +151,9 @@ def make_methods(boxes, classes, grid, num_classes, dtype, peers=True, coverage=
                 methods["cv2.fillPoly LINE_AA per box"] = cv_aa_per_box
         except ImportError:
             pass
-        return methods, out
+        return methods
     if not peers:
-        return methods, out
+        return methods
     try:
         import cv2
 
@@ -235,7 +263,7 @@ def make_methods(boxes, classes, grid, num_classes, dtype, peers=True, coverage=
         methods["torch half-plane"] = torch_half_plane
     except ImportError:
         print("torch not installed: skipping", file=sys.stderr)
-    return methods, out
+    return methods
 
 
 # --- timing -------------------------------------------------------------------------------------
@@ -456,25 +484,19 @@ def main(argv=None) -> int:
     for key, title, name, dtype, inner, peers in configs:
         if key not in wanted:
             continue
-        boxes, classes, grid, num_classes = scene(name)
-        methods, out = make_methods(
-            boxes,
-            classes,
-            grid,
-            num_classes,
-            dtype,
-            peers=peers or not args.quick,
-            coverage=key.startswith("coverage"),
+        frames = [scene(name, seed=k)[:2] for k in range(FRAMES)]
+        _, _, grid, num_classes = scene(name)
+        coverage = key.startswith("coverage")
+        methods, first_frame, out = make_methods(
+            frames, grid, num_classes, dtype, peers=peers or not args.quick, coverage=coverage
         )
-        if name == "large" and not args.quick:
-            # The per-box peers are cheap here; include OpenCV only.
-            all_methods, _ = make_methods(boxes, classes, grid, num_classes, dtype, peers=True)
-            methods.update({k: v for k, v in all_methods.items() if k.startswith("cv2")})
+        if name == "large":  # the per-box peers other than OpenCV take seconds there
+            keep = [k for k in methods if not k.startswith(("PIL", "skimage", "numpy", "torch"))]
+            methods = {k: methods[k] for k in keep}
+            first_frame = {k: first_frame[k] for k in keep}
         inner_n = 1 if args.quick else inner
         times = measure(methods, rounds, inner_n)
-        agree = agreement(
-            boxes, classes, grid, num_classes, methods, out, coverage=key.startswith("coverage")
-        )
+        agree = agreement(*frames[0], grid, num_classes, first_frame, out, coverage=coverage)
         sections.append(table(title, times, out.nbytes, agree))
         chart_data[title] = times
         print(sections[-1], flush=True)

@@ -309,9 +309,9 @@ void bind_raster(py::module_& m) {
 
   m.def(
       "simd_backend", [] { return std::string(simd_backend_name(simd_backend())); },
-      "The SIMD kernel in use: 'scalar', 'sse2', 'avx2', 'avx512' or 'neon'. By default the fastest this CPU\n"
-      "supports (AVX2 is preferred to AVX-512, which measured slower), unless PLANVIEW_ISA (read at\n"
-      "import) or set_simd_backend chose another. All give identical images.");
+      "The SIMD kernel in use: 'scalar', 'sse2', 'avx2', 'avx512' or 'neon'. By default the best this\n"
+      "CPU supports, unless PLANVIEW_ISA (read at import) or set_simd_backend chose another. All give\n"
+      "identical images.");
   m.def(
       "simd_backends",
       [] {

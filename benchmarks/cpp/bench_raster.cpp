@@ -15,16 +15,25 @@ namespace {
 using planview::SimdBackend;
 using planview::bench::Scene;
 
+/// Scenes of different random boxes, cycled through call by call: a data loader never
+/// renders the same boxes twice, and one repeated scene would let the branch predictor
+/// learn it.
+constexpr std::uint64_t scenes_per_benchmark = 16;
+
 template <typename Out>
 void bm_render(benchmark::State& state, Scene (*make)(std::uint64_t), SimdBackend backend) {
-  const Scene s = make(1);
-  std::vector<Out> out(static_cast<std::size_t>(s.grid.num_pixels() * s.num_classes));
+  std::vector<Scene> scenes;
+  for (std::uint64_t seed = 1; seed <= scenes_per_benchmark; ++seed) scenes.push_back(make(seed));
+  const Scene& first = scenes[0];
+  std::vector<Out> out(static_cast<std::size_t>(first.grid.num_pixels() * first.num_classes));
+  std::size_t k = 0;
   for (auto _ : state) {
+    const Scene& s = scenes[k++ % scenes.size()];
     planview::render_boxes(backend, s.boxes.data(), s.classes.data(), s.size(), s.grid, s.num_classes, out.data());
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(s.size()));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(first.size()));
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
 }
 
@@ -42,14 +51,18 @@ void bm_memset(benchmark::State& state, Scene (*make)(std::uint64_t)) {
 
 template <typename Out>
 void bm_coverage(benchmark::State& state, Scene (*make)(std::uint64_t)) {
-  const Scene s = make(1);
-  std::vector<Out> out(static_cast<std::size_t>(s.grid.num_pixels() * s.num_classes));
+  std::vector<Scene> scenes;
+  for (std::uint64_t seed = 1; seed <= scenes_per_benchmark; ++seed) scenes.push_back(make(seed));
+  const Scene& first = scenes[0];
+  std::vector<Out> out(static_cast<std::size_t>(first.grid.num_pixels() * first.num_classes));
+  std::size_t k = 0;
   for (auto _ : state) {
+    const Scene& s = scenes[k++ % scenes.size()];
     planview::render_coverage(s.boxes.data(), s.classes.data(), s.size(), s.grid, s.num_classes, out.data());
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(s.size()));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(first.size()));
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
 }
 

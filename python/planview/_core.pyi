@@ -380,9 +380,9 @@ def render_batch(
     threads: int = 0,
 ) -> npt.NDArray[Any]: ...
 def simd_backend() -> Literal["scalar", "sse2", "avx2", "avx512", "neon"]:
-    """The SIMD kernel in use: 'scalar', 'sse2', 'avx2', 'avx512' or 'neon'. By default the fastest this CPU
-    supports (AVX2 is preferred to AVX-512, which measured slower), unless PLANVIEW_ISA (read at
-    import) or set_simd_backend chose another. All give identical images."""
+    """The SIMD kernel in use: 'scalar', 'sse2', 'avx2', 'avx512' or 'neon'. By default the best this
+    CPU supports, unless PLANVIEW_ISA (read at import) or set_simd_backend chose another. All give
+    identical images."""
 
 def simd_backends() -> list[str]:
     """The SIMD kernels this CPU supports, lowest first."""

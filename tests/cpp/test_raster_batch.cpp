@@ -138,12 +138,11 @@ TEST_CASE("SIMD backend names, support and selection", "[raster][simd]") {
 
 TEST_CASE("PLANVIEW_ISA selects the backend", "[raster][simd][env]") {
   // ctest also runs this case with PLANVIEW_ISA set (see CMakeLists.txt). Without it
-  // the default is the best supported backend, except that AVX2 is preferred to
-  // AVX-512; a supported name selects that backend; unknown or unsupported names are
-  // ignored.
+  // the default is the best supported backend; a supported name selects that
+  // backend; unknown or unsupported names are ignored.
   const char* env = std::getenv("PLANVIEW_ISA");
   const planview::SimdBackend best = planview::best_simd_backend();
-  planview::SimdBackend want = best == planview::SimdBackend::avx512 ? planview::SimdBackend::avx2 : best;
+  planview::SimdBackend want = best;
   CHECK(planview::default_simd_backend() == want);
   const std::pair<const char*, planview::SimdBackend> names[] = {{"scalar", planview::SimdBackend::scalar},
                                                                  {"sse2", planview::SimdBackend::sse2},

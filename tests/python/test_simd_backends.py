@@ -129,3 +129,36 @@ def test_planview_isa_of_another_architecture_fails_at_import():
     result = _import_with_isa(other)
     assert result.returncode != 0
     assert f"PLANVIEW_ISA={other} is not supported on this CPU" in result.stderr
+
+
+def _cpu_flags() -> set[str]:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    return set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return set()
+
+
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64") or not _cpu_flags(), reason="x86-64 Linux")
+def test_backends_follow_the_cpu_flags():
+    # /proc/cpuinfo, read independently of the CPUID dispatch: SSE2 always; AVX2 with avx2;
+    # AVX-512 (masked byte stores) needs avx512f, avx512bw and bmi2. The default is the best.
+    flags = _cpu_flags()
+    expected = ["scalar", "sse2"]
+    if "avx2" in flags:
+        expected.append("avx2")
+        if {"avx512f", "avx512bw", "bmi2"} <= flags:
+            expected.append("avx512")
+    assert pv.simd_backends() == expected
+    result = subprocess.run(
+        [sys.executable, "-c", "import planview as pv; print(pv.simd_backend())"],
+        env={k: v for k, v in os.environ.items() if k != "PLANVIEW_ISA"},
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == expected[-1]

@@ -33,11 +33,16 @@ inline constexpr SimdBackend all_simd_backends[] = {SimdBackend::scalar, SimdBac
 /// a value outside the enum).
 inline const char* simd_backend_name(SimdBackend b) {
   switch (b) {
-    case SimdBackend::scalar: return "scalar";
-    case SimdBackend::sse2: return "sse2";
-    case SimdBackend::avx2: return "avx2";
-    case SimdBackend::avx512: return "avx512";
-    case SimdBackend::neon: return "neon";
+    case SimdBackend::scalar:
+      return "scalar";
+    case SimdBackend::sse2:
+      return "sse2";
+    case SimdBackend::avx2:
+      return "avx2";
+    case SimdBackend::avx512:
+      return "avx512";
+    case SimdBackend::neon:
+      return "neon";
   }
   return "unknown";
 }
@@ -54,11 +59,13 @@ inline SimdBackend best_simd_backend() {
 #if PLANVIEW_ARM_NEON
   return SimdBackend::neon;
 #elif PLANVIEW_X86_SIMD
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__BMI2__)
   return SimdBackend::avx512;
 #else
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return SimdBackend::avx512;
+  // The AVX-512 kernel's masked byte stores need AVX-512BW (and BZHI from BMI2).
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("bmi2"))
+    return SimdBackend::avx512;
 #if defined(__AVX2__)
   return SimdBackend::avx2;
 #else
@@ -72,14 +79,9 @@ inline SimdBackend best_simd_backend() {
 }
 
 /// The backend used unless PLANVIEW_ISA or set_simd_backend choose another: the
-/// best supported, except that AVX2 is preferred over AVX-512 where both exist.
-/// Measured on the paper scene (BENCHMARKS.md), the AVX-512 kernel was 5-10%
-/// slower than the AVX2 one (512-bit stores lower the clock, and eight-row steps
-/// waste lanes on short boxes); it stays available and tested.
-inline SimdBackend default_simd_backend() {
-  const SimdBackend best = best_simd_backend();
-  return best == SimdBackend::avx512 ? SimdBackend::avx2 : best;
-}
+/// best supported. (On the paper scene the AVX-512 kernel, with its masked stores,
+/// measured faster than the AVX2 one; BENCHMARKS.md.)
+inline SimdBackend default_simd_backend() { return best_simd_backend(); }
 
 /// Whether this CPU and build can run backend b: scalar always; on x86-64 every
 /// x86 backend up to the best; on AArch64 neon.
@@ -144,14 +146,19 @@ template <typename Out>
 FillBoxKernel<double, Out> fill_box_kernel(SimdBackend backend, const double*) {
   switch (backend) {
 #if PLANVIEW_X86_SIMD
-    case SimdBackend::avx512: return &avx512::fill_box<Out>;
-    case SimdBackend::avx2: return &avx2::fill_box<Out>;
-    case SimdBackend::sse2: return &sse2::fill_box<Out>;
+    case SimdBackend::avx512:
+      return &avx512::fill_box<Out>;
+    case SimdBackend::avx2:
+      return &avx2::fill_box<Out>;
+    case SimdBackend::sse2:
+      return &sse2::fill_box<Out>;
 #endif
 #if PLANVIEW_ARM_NEON
-    case SimdBackend::neon: return &neon::fill_box<Out>;
+    case SimdBackend::neon:
+      return &neon::fill_box<Out>;
 #endif
-    default: return &scalar::fill_box<double, Out>;
+    default:
+      return &scalar::fill_box<double, Out>;
   }
 }
 

@@ -1,5 +1,5 @@
 // x86-64 SIMD kernels of the span stage: SSE2 (2 rows per step), AVX2 (4) and
-// AVX-512 (8). Each evaluates BoxSpans::row_span's formulas lane by lane with the
+// AVX-512 (4, with masked stores). Each evaluates BoxSpans::row_span's formulas lane by lane with the
 // same operations in the same order (no FMA; max/min with the same NaN and
 // signed-zero behaviour as the scalar ternaries), so the spans are bit-identical
 // to the scalar kernel's. Compiled with target attributes, never with -mavx2 for
@@ -56,7 +56,31 @@ void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t ro
 
 namespace avx2 {
 
-/// AVX2 kernel: four rows per step.
+/// 64 bytes 0xFF then 64 bytes 0: loadu(window_mask + 64 - n) and loadu(window_mask + 96 - n)
+/// are the masks of the first n bytes (0 <= n <= 64) of a 64-byte window's two halves.
+alignas(64) inline constexpr unsigned char window_mask[128] = {
+    255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255,
+    255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255,
+    255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255};
+
+/// Sets row[begin, end) (end - begin <= 64, begin + 64 <= the row's length) of a one-byte
+/// channel whose bytes there are 0 or value, without a branch on the span's length: the
+/// 64-byte window at begin is OR-ed with value under the span's mask. The bytes outside
+/// the span are rewritten unchanged, all within the row.
+PLANVIEW_TARGET("avx2")
+PLANVIEW_ALWAYS_INLINE void or_window(unsigned char* row, std::int64_t begin, std::int64_t end, __m256i value) {
+  const std::int64_t n = end > begin ? end - begin : 0;
+  const __m256i m0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(window_mask + 64 - n));
+  const __m256i m1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(window_mask + 96 - n));
+  __m256i* p = reinterpret_cast<__m256i*>(row + begin);
+  _mm256_storeu_si256(p, _mm256_or_si256(_mm256_loadu_si256(p), _mm256_and_si256(m0, value)));
+  _mm256_storeu_si256(p + 1, _mm256_or_si256(_mm256_loadu_si256(p + 1), _mm256_and_si256(m1, value)));
+}
+
+/// AVX2 kernel: four rows per step. For one-byte outputs a row's span of up to 64
+/// pixels that ends 64 or more bytes before the row's end is written by or_window
+/// (no branch on its length, which mispredicts on rotated boxes); the caller
+/// guarantees those pixels hold 0 or the block's value (render_frame zeroes first).
 template <typename Out>
 PLANVIEW_TARGET("avx2")
 void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t row_end, Out* channel, std::int64_t width,
@@ -79,7 +103,18 @@ void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t ro
     _mm_store_si128(reinterpret_cast<__m128i*>(e),
                     _mm256_cvttpd_epi32(_mm256_round_pd(hi, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
     const int n = row_end - r < 4 ? int(row_end - r) : 4;
-    for (int k = 0; k < n; ++k) fill_span(channel + (r + k) * width, b[k], e[k], block);
+    if constexpr (sizeof(Out) == 1) {
+      const __m256i value = _mm256_load_si256(reinterpret_cast<const __m256i*>(block.bytes));
+      for (int k = 0; k < n; ++k) {
+        unsigned char* row = reinterpret_cast<unsigned char*>(channel + (r + k) * width);
+        if (e[k] - b[k] <= 64 && b[k] + 64 <= width)
+          or_window(row, b[k], e[k], value);
+        else
+          fill_span(channel + (r + k) * width, b[k], e[k], block);
+      }
+    } else {
+      for (int k = 0; k < n; ++k) fill_span(channel + (r + k) * width, b[k], e[k], block);
+    }
   }
 }
 
@@ -87,7 +122,7 @@ void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t ro
 
 namespace avx512 {
 
-// GCC 12's _mm512_cvttpd_epi32 reads an undefined placeholder (harmless), which
+// GCC 12's _mm512_broadcast_i64x4 reads an undefined placeholder (harmless), which
 // -Wmaybe-uninitialized reports at every instantiation.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
@@ -95,30 +130,41 @@ namespace avx512 {
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 
-/// AVX-512 kernel: eight rows per step.
+/// The AVX-512 kernel: the AVX2 kernel's row arithmetic (four rows per step, which
+/// measured faster than eight on short boxes), with each span written by 64-byte
+/// masked stores (AVX-512BW): one store for a span of up to 64 bytes, with no branch
+/// on its length and no byte outside the span touched.
 template <typename Out>
-PLANVIEW_TARGET("avx512f")
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t row_end, Out* channel, std::int64_t width,
               const ConstantBlock<Out>& block) {
-  const __m512d l0 = _mm512_set1_pd(s.left[0]), l1 = _mm512_set1_pd(s.left[1]);
-  const __m512d h0 = _mm512_set1_pd(s.right[0]), h1 = _mm512_set1_pd(s.right[1]);
-  const __m512d k0 = _mm512_set1_pd(s.slope[0]), k1 = _mm512_set1_pd(s.slope[1]);
-  const __m512d zero = _mm512_setzero_pd(), cols = _mm512_set1_pd(s.columns);
-  const __m512d step = _mm512_set1_pd(8.0);
+  const __m256d l0 = _mm256_set1_pd(s.left[0]), l1 = _mm256_set1_pd(s.left[1]);
+  const __m256d h0 = _mm256_set1_pd(s.right[0]), h1 = _mm256_set1_pd(s.right[1]);
+  const __m256d k0 = _mm256_set1_pd(s.slope[0]), k1 = _mm256_set1_pd(s.slope[1]);
+  const __m256d zero = _mm256_setzero_pd(), cols = _mm256_set1_pd(s.columns);
+  const __m256d step = _mm256_set1_pd(4.0);
   const double r0 = double(row_begin);
-  __m512d rv = _mm512_set_pd(r0 + 7.0, r0 + 6.0, r0 + 5.0, r0 + 4.0, r0 + 3.0, r0 + 2.0, r0 + 1.0, r0);
-  alignas(32) std::int32_t b[8], e[8];
-  for (std::int64_t r = row_begin; r < row_end; r += 8, rv = _mm512_add_pd(rv, step)) {
-    __m512d lo = _mm512_max_pd(_mm512_add_pd(l0, _mm512_mul_pd(k0, rv)), _mm512_add_pd(l1, _mm512_mul_pd(k1, rv)));
-    __m512d hi = _mm512_min_pd(_mm512_add_pd(h0, _mm512_mul_pd(k0, rv)), _mm512_add_pd(h1, _mm512_mul_pd(k1, rv)));
-    lo = _mm512_min_pd(_mm512_max_pd(lo, zero), cols);
-    hi = _mm512_max_pd(_mm512_min_pd(hi, cols), zero);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(b),
-                       _mm512_cvttpd_epi32(_mm512_roundscale_pd(lo, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
-    _mm256_store_si256(reinterpret_cast<__m256i*>(e),
-                       _mm512_cvttpd_epi32(_mm512_roundscale_pd(hi, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
-    const int n = row_end - r < 8 ? int(row_end - r) : 8;
-    for (int k = 0; k < n; ++k) fill_span(channel + (r + k) * width, b[k], e[k], block);
+  __m256d rv = _mm256_set_pd(r0 + 3.0, r0 + 2.0, r0 + 1.0, r0);
+  // 64 bytes of the value: the block repeated; every span starts on an element boundary.
+  const __m512i value = _mm512_broadcast_i64x4(_mm256_load_si256(reinterpret_cast<const __m256i*>(block.bytes)));
+  alignas(16) std::int32_t b[4], e[4];
+  for (std::int64_t r = row_begin; r < row_end; r += 4, rv = _mm256_add_pd(rv, step)) {
+    __m256d lo = _mm256_max_pd(_mm256_add_pd(l0, _mm256_mul_pd(k0, rv)), _mm256_add_pd(l1, _mm256_mul_pd(k1, rv)));
+    __m256d hi = _mm256_min_pd(_mm256_add_pd(h0, _mm256_mul_pd(k0, rv)), _mm256_add_pd(h1, _mm256_mul_pd(k1, rv)));
+    lo = _mm256_min_pd(_mm256_max_pd(lo, zero), cols);
+    hi = _mm256_max_pd(_mm256_min_pd(hi, cols), zero);
+    _mm_store_si128(reinterpret_cast<__m128i*>(b),
+                    _mm256_cvttpd_epi32(_mm256_round_pd(lo, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
+    _mm_store_si128(reinterpret_cast<__m128i*>(e),
+                    _mm256_cvttpd_epi32(_mm256_round_pd(hi, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
+    const int n = row_end - r < 4 ? int(row_end - r) : 4;
+    for (int k = 0; k < n; ++k) {
+      unsigned char* p = reinterpret_cast<unsigned char*>(channel + (r + k) * width + b[k]);
+      std::int64_t bytes = e[k] > b[k] ? std::int64_t(e[k] - b[k]) * std::int64_t(sizeof(Out)) : 0;
+      // The mask keeps every store inside the span (an empty span's mask is 0: no byte written).
+      for (; bytes > 64; p += 64, bytes -= 64) _mm512_storeu_si512(p, value);
+      _mm512_mask_storeu_epi8(p, _bzhi_u64(~0ull, unsigned(bytes)), value);
+    }
   }
 }
 
