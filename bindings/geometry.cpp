@@ -44,8 +44,8 @@ ArrayD as_boxes(const py::handle& obj, const char* name) {
 std::vector<py::ssize_t> shape_of(const py::array& a) { return {a.shape(), a.shape() + a.ndim()}; }
 
 GridD make_grid(std::pair<std::int64_t, std::int64_t> size, std::pair<double, double> x_range,
-                std::pair<double, double> y_range) {
-  return GridD(size.first, size.second, x_range.first, x_range.second, y_range.first, y_range.second);
+                std::pair<double, double> y_range, double ego_heading) {
+  return GridD(size.first, size.second, x_range.first, x_range.second, y_range.first, y_range.second, ego_heading);
 }
 
 py::array_t<double> matrix_to_array(const Eigen::Matrix3d& m) {
@@ -252,17 +252,24 @@ void bind_geometry(py::module_& m) {
   py::class_<GridD>(m, "PlanGrid",
                     "A plan-view raster: size = (H, W) pixels over X in x_range = [x0, x1), Y in y_range = [y0, y1)\n"
                     "(metres). Row 0 is the far edge (Y = y1), column 0 the left edge (X = x0). The default is the\n"
-                    "paper's 512 x 512 px over X in [-32, 32), Y in [0, 64): the ego at the bottom centre.")
+                    "paper's 512 x 512 px over X in [-32, 32), Y in [0, 64): the ego at the bottom centre.\n"
+                    "ego_heading (radians, counter-clockwise) turns ego-frame inputs about the ego (0, 0) into the\n"
+                    "grid before drawing, in every renderer: the ego's heading gives the north-up view.")
       .def(py::init(&make_grid), py::arg("size") = std::make_pair(512, 512),
            py::arg("x_range") = std::make_pair(-32.0, 32.0), py::arg("y_range") = std::make_pair(0.0, 64.0),
-           "A grid of size (H, W) over x_range x y_range. Raises ValueError for sizes < 1, more than\n"
-           "max_pixels_per_channel pixels, or empty, inverted or non-finite ranges.")
+           py::kw_only(), py::arg("ego_heading") = 0.0,
+           "A grid of size (H, W) over x_range x y_range, inputs turned by ego_heading (radians,\n"
+           "counter-clockwise; keyword only). Raises ValueError for sizes < 1, more than\n"
+           "max_pixels_per_channel pixels, empty, inverted or non-finite ranges, or a non-finite ego_heading.")
       .def_property_readonly("size", [](const GridD& g) { return py::make_tuple(g.height, g.width); },
                              "(H, W) in pixels.")
       .def_property_readonly("height", [](const GridD& g) { return g.height; }, "H, rows.")
       .def_property_readonly("width", [](const GridD& g) { return g.width; }, "W, columns.")
       .def_property_readonly("x_range", [](const GridD& g) { return py::make_tuple(g.x0, g.x1); }, "(x0, x1), metres.")
       .def_property_readonly("y_range", [](const GridD& g) { return py::make_tuple(g.y0, g.y1); }, "(y0, y1), metres.")
+      .def_property_readonly("ego_heading", [](const GridD& g) { return g.ego_heading; },
+                             "Turn of ego-frame inputs into the grid, radians counter-clockwise (0: as given).\n"
+                             "x_range, y_range and the pixel maps are in the grid's (turned) frame.")
       .def_property_readonly("pixel_size", [](const GridD& g) { return py::make_tuple(g.pixel_height(), g.pixel_width()); },
                              "(metres per row, metres per column).")
       .def(
@@ -307,22 +314,29 @@ void bind_geometry(py::module_& m) {
              if (!py::isinstance<GridD>(other)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
              const GridD& b = other.cast<const GridD&>();
              return py::bool_(a.height == b.height && a.width == b.width && a.x0 == b.x0 && a.x1 == b.x1 &&
-                              a.y0 == b.y0 && a.y1 == b.y1);
+                              a.y0 == b.y0 && a.y1 == b.y1 && a.ego_heading == b.ego_heading);
            })
       .def("__hash__",
-           [](const GridD& g) { return py::hash(py::make_tuple(g.height, g.width, g.x0, g.x1, g.y0, g.y1)); })
+           [](const GridD& g) {
+             return g.ego_heading == 0.0  // the hash of grids made before ego_heading existed
+                        ? py::hash(py::make_tuple(g.height, g.width, g.x0, g.x1, g.y0, g.y1))
+                        : py::hash(py::make_tuple(g.height, g.width, g.x0, g.x1, g.y0, g.y1, g.ego_heading));
+           })
       .def("__repr__",
            [](const GridD& g) {
              return "PlanGrid(size=(" + std::to_string(g.height) + ", " + std::to_string(g.width) + "), x_range=(" +
                     std::string(py::repr(py::float_(g.x0))) + ", " + std::string(py::repr(py::float_(g.x1))) +
                     "), y_range=(" + std::string(py::repr(py::float_(g.y0))) + ", " +
-                    std::string(py::repr(py::float_(g.y1))) + "))";
+                    std::string(py::repr(py::float_(g.y1))) + ")" +
+                    (g.ego_heading != 0.0 ? ", ego_heading=" + std::string(py::repr(py::float_(g.ego_heading))) : "") +
+                    ")";
            })
       .def(py::pickle(
-          [](const GridD& g) { return py::make_tuple(g.height, g.width, g.x0, g.x1, g.y0, g.y1); },
-          [](py::tuple t) {
+          [](const GridD& g) { return py::make_tuple(g.height, g.width, g.x0, g.x1, g.y0, g.y1, g.ego_heading); },
+          [](py::tuple t) {  // 6 entries: pickled before ego_heading existed
+            if (t.size() != 6 && t.size() != 7) throw py::value_error("PlanGrid: bad pickle state");
             return GridD(t[0].cast<std::int64_t>(), t[1].cast<std::int64_t>(), t[2].cast<double>(), t[3].cast<double>(),
-                         t[4].cast<double>(), t[5].cast<double>());
+                         t[4].cast<double>(), t[5].cast<double>(), t.size() == 7 ? t[6].cast<double>() : 0.0);
           }));
 }
 

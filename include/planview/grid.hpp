@@ -28,17 +28,23 @@ struct PlanGrid {
   std::int64_t width = 512;   ///< W, columns
   T x0 = T(-32), x1 = T(32);  ///< metric X range [x0, x1)
   T y0 = T(0), y1 = T(64);    ///< metric Y range [y0, y1)
+  /// Turn (radians, counter-clockwise) from the ego frame into the grid: renderers
+  /// draw ego-frame inputs turned by it about the ego origin (0, 0) (views.hpp), so
+  /// the ego's heading gives the north-up view. 0 (the default) draws them as given.
+  /// The ranges and the pixel maps below are in the grid's (turned) frame.
+  T ego_heading = T(0);
 
   using Vec2 = Eigen::Matrix<T, 2, 1>;
   using Mat3 = Eigen::Matrix<T, 3, 3>;
 
   PlanGrid() = default;
 
-  /// A grid of height x width pixels over [x0, x1) x [y0, y1).
-  /// Throws std::invalid_argument (naming the argument) for sizes < 1, more than
-  /// max_pixels_per_channel pixels, non-finite, empty or inverted ranges.
-  PlanGrid(std::int64_t height_, std::int64_t width_, T x0_, T x1_, T y0_, T y1_)
-      : height(height_), width(width_), x0(x0_), x1(x1_), y0(y0_), y1(y1_) {
+  /// A grid of height x width pixels over [x0, x1) x [y0, y1), inputs turned by
+  /// ego_heading_ (radians, counter-clockwise). Throws std::invalid_argument (naming
+  /// the argument) for sizes < 1, more than max_pixels_per_channel pixels,
+  /// non-finite, empty or inverted ranges, a non-finite ego_heading.
+  PlanGrid(std::int64_t height_, std::int64_t width_, T x0_, T x1_, T y0_, T y1_, T ego_heading_ = T(0))
+      : height(height_), width(width_), x0(x0_), x1(x1_), y0(y0_), y1(y1_), ego_heading(ego_heading_) {
     validate();
   }
 
@@ -54,6 +60,7 @@ struct PlanGrid {
     if (!(pixel_width() > T(0) && pixel_height() > T(0) && std::isfinite(T(1) / pixel_width()) &&
           std::isfinite(T(1) / pixel_height())))
       throw std::invalid_argument("size: pixel size underflows the scalar type");
+    if (!std::isfinite(ego_heading)) throw std::invalid_argument("ego_heading: must be finite");
   }
 
   /// Metres per pixel along X.

@@ -16,4 +16,5 @@
 #include "planview/raster/polyline.hpp"
 #include "planview/raster/render.hpp"
 #include "planview/raster/values.hpp"
+#include "planview/views.hpp"
 #include "planview/version.hpp"

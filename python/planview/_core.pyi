@@ -155,7 +155,9 @@ def box_contains(boxes: _Array, points: _Array) -> npt.NDArray[np.bool_]:
 class PlanGrid(metaclass=_pybind11_type):
     """A plan-view raster: size = (H, W) pixels over X in x_range = [x0, x1), Y in y_range = [y0, y1)
     (metres). Row 0 is the far edge (Y = y1), column 0 the left edge (X = x0). The default is the
-    paper's 512 x 512 px over X in [-32, 32), Y in [0, 64): the ego at the bottom centre."""
+    paper's 512 x 512 px over X in [-32, 32), Y in [0, 64): the ego at the bottom centre.
+    ego_heading (radians, counter-clockwise) turns ego-frame inputs about the ego (0, 0) into the
+    grid before drawing, in every renderer: the ego's heading gives the north-up view."""
 
     __hash__: ClassVar[None]  # type: ignore[assignment]
 
@@ -164,9 +166,12 @@ class PlanGrid(metaclass=_pybind11_type):
         size: tuple[SupportsIndex, SupportsIndex] = (512, 512),
         x_range: tuple[_Float, _Float] = (-32.0, 32.0),
         y_range: tuple[_Float, _Float] = (0.0, 64.0),
+        *,
+        ego_heading: _Float = 0.0,
     ) -> None:
-        """A grid of size (H, W) over x_range x y_range. Raises ValueError for sizes < 1, more than
-        max_pixels_per_channel pixels, or empty, inverted or non-finite ranges."""
+        """A grid of size (H, W) over x_range x y_range, inputs turned by ego_heading (radians,
+        counter-clockwise; keyword only). Raises ValueError for sizes < 1, more than
+        max_pixels_per_channel pixels, empty, inverted or non-finite ranges, or a non-finite ego_heading."""
 
     @property
     def size(self) -> tuple[int, int]:
@@ -183,6 +188,11 @@ class PlanGrid(metaclass=_pybind11_type):
     @property
     def x_range(self) -> tuple[float, float]:
         """(x0, x1), metres."""
+
+    @property
+    def ego_heading(self) -> float:
+        """Turn of ego-frame inputs into the grid, radians counter-clockwise (0: as given).
+        x_range, y_range and the pixel maps are in the grid's (turned) frame."""
 
     @property
     def y_range(self) -> tuple[float, float]:

@@ -31,6 +31,11 @@ add_executable(planview_tests
 target_link_libraries(planview_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
 planview_warnings(planview_tests)
 catch_discover_tests(planview_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
+# Views and PlanGrid::ego_heading (views.hpp), its own executable so it builds quickly.
+add_executable(planview_views_tests test_views.cpp)
+target_link_libraries(planview_views_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
+planview_warnings(planview_views_tests)
+catch_discover_tests(planview_views_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
 # The PLANVIEW_ISA environment variable, read once per process.
 foreach(_pv_isa scalar sse2 avx2 avx512 bogus)
   add_test(NAME "cpp/PLANVIEW_ISA=${_pv_isa}" COMMAND planview_tests "PLANVIEW_ISA selects the backend")

@@ -14,6 +14,7 @@
 
 #include "planview/detail/config.hpp"
 #include "planview/raster/render.hpp"
+#include "planview/views.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
 
@@ -49,11 +50,17 @@ inline int resolve_threads(int threads) {
 /// started per call and joined before return, so the library keeps no thread
 /// pool (fork-safe). Preconditions: check_render_batch_args, checked first; on
 /// std::invalid_argument nothing has been written. One O(n + B) index allocation
-/// per call, none per box.
+/// per call, none per box. With grid.ego_heading != 0 the boxes are first turned
+/// by it (views.hpp) into one temporary buffer.
 template <typename T, typename Class, typename Index, typename Out>
 void render_batch(const T* boxes_n5, const Class* classes, const Index* frame_index, std::size_t n,
                   std::int64_t batch_size, const PlanGrid<T>& grid, int num_classes, Out* out, int threads = 0) {
   check_render_batch_args(boxes_n5, classes, frame_index, n, batch_size, grid, num_classes);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
+    render_batch(turned.data(), classes, frame_index, n, batch_size, turned.grid, num_classes, out, threads);
+    return;
+  }
   // Counting sort of the boxes by frame, stable so each frame keeps the input order.
   std::vector<std::size_t> start(static_cast<std::size_t>(batch_size) + 1, 0), order(n);
   for (std::size_t i = 0; i < n; ++i) ++start[static_cast<std::size_t>(frame_index[i]) + 1];

@@ -18,6 +18,7 @@
 #include "planview/grid.hpp"
 #include "planview/raster/coverage_box.hpp"
 #include "planview/raster/render.hpp"
+#include "planview/views.hpp"
 
 namespace planview {
 namespace detail {
@@ -199,7 +200,9 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, std::size_t n, 
 /// first: on std::invalid_argument nothing has been written. out must hold
 /// C * H * W elements. No heap allocation. The first 128 boxes are set up once and
 /// drawn tile by tile while each tile of the output is in cache; for uint8_t,
-/// further boxes are set up again for every tile of 2048 pixels (slower).
+/// further boxes are set up again for every tile of 2048 pixels (slower). With
+/// grid.ego_heading != 0 the boxes are first turned by it (views.hpp) into one
+/// temporary buffer (one allocation per call).
 template <typename T, typename Class, typename Out>
 void render_coverage(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid, int num_classes,
                      Out* out, CoverageCombine combine = CoverageCombine::sum) {
@@ -209,6 +212,11 @@ void render_coverage(const T* boxes_n5, const Class* classes, std::size_t n, con
   check_render_args(boxes_n5, classes, n, grid, num_classes);
   if (combine != CoverageCombine::sum && combine != CoverageCombine::max)
     throw std::invalid_argument("combine: must be CoverageCombine::sum or CoverageCombine::max");
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
+    render_coverage(turned.data(), classes, n, turned.grid, num_classes, out, combine);
+    return;
+  }
   auto run = [&](auto op) {
     if constexpr (std::is_same<Out, std::uint8_t>::value)
       detail::render_coverage_u8(boxes_n5, classes, n, grid, num_classes, out, op);

@@ -36,6 +36,7 @@
 #include "planview/detail/config.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/render.hpp"
+#include "planview/views.hpp"
 
 namespace planview {
 
@@ -172,6 +173,11 @@ void render_soft(const T* boxes_n5, const Class* classes, std::size_t n, const P
                  double softness, Out* out) {
   check_render_args(boxes_n5, classes, n, grid, num_classes);
   if (!(softness > 0) || !std::isfinite(softness)) throw std::invalid_argument("softness: must be finite and > 0");
+  if (grid.ego_heading != T(0)) {  // turn the boxes into one temporary buffer (views.hpp)
+    const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
+    render_soft(turned.data(), classes, n, turned.grid, num_classes, softness, out);
+    return;
+  }
   const PlanGrid<double> g(grid.height, grid.width, double(grid.x0), double(grid.x1), double(grid.y0), double(grid.y1));
   const std::int64_t plane = g.num_pixels();
   detail::zero_output(out, plane * num_classes);
@@ -197,6 +203,14 @@ void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const P
                  const double* grad_out, double softness, double* grad_boxes) {
   check_render_args(boxes_n5, classes, n, grid, num_classes);
   if (!(softness >= 0) || !std::isfinite(softness)) throw std::invalid_argument("softness: must be finite and >= 0");
+  if (grid.ego_heading != T(0)) {
+    // The gradient at the turned boxes (one temporary buffer, views.hpp), chain-ruled
+    // back to the boxes as given: d/dx, d/dy by R(heading)^T, the rest unchanged.
+    const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
+    render_grad(turned.data(), classes, n, turned.grid, num_classes, grad_out, softness, grad_boxes);
+    unrotate_box_gradients(grad_boxes, n, double(grid.ego_heading));
+    return;
+  }
   const PlanGrid<double> g(grid.height, grid.width, double(grid.x0), double(grid.x1), double(grid.y0), double(grid.y1));
   const std::int64_t plane = g.num_pixels();
   std::vector<double> lambdas;

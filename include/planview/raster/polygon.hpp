@@ -30,6 +30,7 @@
 
 #include "planview/detail/config.hpp"
 #include "planview/grid.hpp"
+#include "planview/views.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
 
@@ -90,18 +91,25 @@ struct PolygonScratch {
 };
 
 /// Throws std::invalid_argument naming `name` unless every vertex coordinate
-/// (m rows of X, Y) is finite and maps to a finite pixel coordinate on grid (the
-/// grid is validated first). m may be anything, 0 included.
+/// (m rows of X, Y) is finite and maps to a finite pixel coordinate on grid once
+/// turned by grid.ego_heading (the grid is validated first). m may be anything, 0
+/// included.
 template <typename T>
 void check_polygon_args(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, const std::string& name = "polygon") {
   grid.validate();
   if (m > 0 && xy_m2 == nullptr) throw std::invalid_argument(name + ": null pointer with m > 0");
   const double sx = (double(grid.x1) - double(grid.x0)) / double(grid.width);
   const double sy = (double(grid.y1) - double(grid.y0)) / double(grid.height);
+  const T cs = std::cos(grid.ego_heading), sn = std::sin(grid.ego_heading);
   for (std::size_t i = 0; i < m; ++i) {
-    const T x = xy_m2[2 * i], y = xy_m2[2 * i + 1];
+    T x = xy_m2[2 * i], y = xy_m2[2 * i + 1];
     if (!std::isfinite(x) || !std::isfinite(y))
       throw std::invalid_argument(name + ": vertex " + std::to_string(i) + " is not finite");
+    if (grid.ego_heading != T(0)) {  // as rotate_points turns it
+      const T tx = cs * x - sn * y, ty = sn * x + cs * y;
+      x = tx;
+      y = ty;
+    }
     if (!std::isfinite((double(x) - double(grid.x0)) / sx) || !std::isfinite((double(grid.y1) - double(y)) / sy))
       throw std::invalid_argument(name + ": vertex " + std::to_string(i) + " is too far from the grid");
   }
@@ -117,11 +125,18 @@ void check_polygon_args(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, 
 ///
 /// Preconditions are those of check_polygon_args, checked first: on
 /// std::invalid_argument nothing has been written. Allocates only when scratch
-/// must grow; O(m log m + rows * (edges crossing a row)) time.
+/// must grow; O(m log m + rows * (edges crossing a row)) time. With
+/// grid.ego_heading != 0 the vertices are first turned by it (views.hpp) into one
+/// temporary buffer (one allocation per call).
 template <typename T, typename Out>
 void fill_polygon(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, Out value, Out* channel,
                   PolygonScratch& scratch) {
   check_polygon_args(xy_m2, m, grid);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
+    fill_polygon(turned.data(), m, turned.grid, value, channel, scratch);
+    return;
+  }
   if (m < 3) return;  // no area: the centre rule sets nothing
   scratch.reserve(m);
   auto& edges = scratch.edges;
@@ -373,12 +388,18 @@ void coverage_fill_pixel_units(std::int64_t height, std::int64_t width, double v
 /// (Sutherland-Hodgman) and integrated row by row with a signed-area accumulator (font-rs
 /// style): exact up to rounding, about 1e-12 for vertices within a few grid extents
 /// (residues below 1e-12 count as 0, above 1 - 1e-12 as 1). Same preconditions as
-/// fill_polygon, checked first; allocates only when scratch must grow.
+/// fill_polygon, checked first; allocates only when scratch must grow (and once for
+/// the turned vertices when grid.ego_heading != 0, as fill_polygon).
 template <typename T, typename Out>
 void fill_polygon_coverage(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, double value, Out* channel,
                            PolygonScratch& scratch) {
   static_assert(!std::is_same<Out, bool>::value, "coverage needs a uint8, float or double output");
   check_polygon_args(xy_m2, m, grid);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
+    fill_polygon_coverage(turned.data(), m, turned.grid, value, channel, scratch);
+    return;
+  }
   if (m < 3) return;
   const double x0 = double(grid.x0), y1 = double(grid.y1);
   const double sx = (double(grid.x1) - x0) / double(grid.width);

@@ -112,10 +112,16 @@ void draw_polyline_unchecked(const T* xy_m2, std::size_t m, T thickness, const G
 /// uint8_t, bool, float or double.
 ///
 /// Preconditions are those of check_polyline_args, checked first: on
-/// std::invalid_argument nothing has been written. No heap allocation.
+/// std::invalid_argument nothing has been written. No heap allocation, except one
+/// temporary buffer of turned vertices when grid.ego_heading != 0 (views.hpp).
 template <typename T, typename Out>
 void draw_polyline(const T* xy_m2, std::size_t m, T thickness, const PlanGrid<T>& grid, Out value, Out* channel) {
   check_polyline_args(xy_m2, m, thickness, grid);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
+    draw_polyline(turned.data(), m, thickness, turned.grid, value, channel);
+    return;
+  }
   detail::draw_polyline_unchecked(xy_m2, m, thickness, detail::GridSetup<T>(grid), static_cast<const Out*>(nullptr),
                                   value, channel, grid.width);
 }
@@ -128,6 +134,11 @@ void draw_polyline(const T* xy_m2, const Out* values, std::size_t m, T thickness
                    Out* channel) {
   check_polyline_args(xy_m2, m, thickness, grid);
   if (m > 0 && values == nullptr) throw std::invalid_argument("values: null pointer with m > 0");
+  if (grid.ego_heading != T(0)) {  // one temporary buffer of turned vertices
+    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
+    draw_polyline(turned.data(), values, m, thickness, turned.grid, channel);
+    return;
+  }
   detail::draw_polyline_unchecked(xy_m2, m, thickness, detail::GridSetup<T>(grid), values, Out(0), channel, grid.width);
 }
 
@@ -138,12 +149,18 @@ void draw_polyline(const T* xy_m2, const Out* values, std::size_t m, T thickness
 /// coverages, not the coverage of their union, so a pixel on a joint's edge may read a
 /// little low. values: one per vertex (segment i gets max(values[i], values[i + 1])) or
 /// null for the constant value. Out: uint8_t (round(255 * value * a)), float or double.
-/// Same preconditions as draw_polyline, checked first; allocates only when scratch grows.
+/// Same preconditions as draw_polyline, checked first; allocates only when scratch grows
+/// (and once for the turned vertices when grid.ego_heading != 0, as draw_polyline).
 template <typename T, typename Out>
 void draw_polyline_coverage(const T* xy_m2, const double* values, std::size_t m, T thickness, const PlanGrid<T>& grid,
                             double value, Out* channel, PolygonScratch& scratch) {
   static_assert(!std::is_same<Out, bool>::value, "coverage needs a uint8, float or double output");
   check_polyline_args(xy_m2, m, thickness, grid);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
+    draw_polyline_coverage(turned.data(), values, m, thickness, turned.grid, value, channel, scratch);
+    return;
+  }
   if (m == 0) return;
   const double x0 = double(grid.x0), y1 = double(grid.y1);
   const double sx = (double(grid.x1) - x0) / double(grid.width);

@@ -23,6 +23,7 @@
 #include "planview/raster/box_spans.hpp"
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/span_fill.hpp"
+#include "planview/views.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
 
@@ -156,10 +157,18 @@ void render_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, 
 /// std::invalid_argument nothing has been written. out must hold C * H * W
 /// elements. No heap allocation; a box wholly outside the grid costs O(1). Uses
 /// the SIMD backend simd_backend(); every backend gives bit-identical output.
+/// With grid.ego_heading != 0 the boxes are first turned by it (views.hpp) into
+/// one temporary buffer (one allocation per call).
 template <typename T, typename Class, typename Out>
 void render_boxes(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid, int num_classes,
                   Out* out) {
   check_render_args(boxes_n5, classes, n, grid, num_classes);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
+    detail::render_frame(simd_backend(), turned.data(), classes, static_cast<const std::size_t*>(nullptr), n,
+                         turned.grid, num_classes, out);
+    return;
+  }
   detail::render_frame(simd_backend(), boxes_n5, classes, static_cast<const std::size_t*>(nullptr), n, grid,
                        num_classes, out);
 }
@@ -171,6 +180,12 @@ void render_boxes(SimdBackend backend, const T* boxes_n5, const Class* classes, 
   if (int(backend) < 0 || int(backend) > int(best_simd_backend()))
     throw std::invalid_argument(std::string("backend: ") + simd_backend_name(backend) + " is not supported");
   check_render_args(boxes_n5, classes, n, grid, num_classes);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
+    detail::render_frame(backend, turned.data(), classes, static_cast<const std::size_t*>(nullptr), n, turned.grid,
+                         num_classes, out);
+    return;
+  }
   detail::render_frame(backend, boxes_n5, classes, static_cast<const std::size_t*>(nullptr), n, grid, num_classes,
                        out);
 }
@@ -188,10 +203,16 @@ void render_boxes(const std::vector<Box<T>>& boxes, const std::vector<Class>& cl
 
 /// The plain reference: the same rule as render_boxes, one row at a time with
 /// std::fill, no SIMD and no dispatch. For tests and as a readable specification.
+/// Honours grid.ego_heading as render_boxes does (one allocation when it is != 0).
 template <typename T, typename Class, typename Out>
 void render_boxes_reference(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid,
                             int num_classes, Out* out) {
   check_render_args(boxes_n5, classes, n, grid, num_classes);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
+    render_boxes_reference(turned.data(), classes, n, turned.grid, num_classes, out);
+    return;
+  }
   const std::int64_t plane = grid.num_pixels();
   std::fill(out, out + plane * num_classes, Out(0));
   for (std::size_t i = 0; i < n; ++i) {

@@ -21,6 +21,7 @@
 #include "planview/grid.hpp"
 #include "planview/raster/box_spans.hpp"
 #include "planview/raster/render.hpp"
+#include "planview/views.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
 
@@ -57,7 +58,8 @@ void check_values(const V* values, std::size_t n) {
 /// Renders n boxes into out (C x H x W, zeroed first) with box i writing values[i]
 /// (converted to Out) on the pixels render_boxes would set, combined by `combine`.
 /// Preconditions: those of check_render_args and check_values, checked before
-/// anything is written. No heap allocation.
+/// anything is written. No heap allocation, except one temporary buffer of turned
+/// boxes when grid.ego_heading != 0 (views.hpp).
 template <typename T, typename Class, typename Out, typename V>
 void render_box_values(const T* boxes_n5, const Class* classes, const V* values, std::size_t n, const PlanGrid<T>& grid,
                        int num_classes, Out* out, ValueCombine combine = ValueCombine::max) {
@@ -65,6 +67,11 @@ void render_box_values(const T* boxes_n5, const Class* classes, const V* values,
   check_values<Out>(values, n);
   if (combine != ValueCombine::max && combine != ValueCombine::overwrite)
     throw std::invalid_argument("combine: unknown value");
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
+    render_box_values(turned.data(), classes, values, n, turned.grid, num_classes, out, combine);
+    return;
+  }
   const std::int64_t plane = grid.num_pixels(), width = grid.width;
   detail::zero_output(out, plane * num_classes);
   const detail::GridSetup<T> g(grid);
