@@ -34,7 +34,7 @@ from ._core import (
 from ._paths import cmake_dir, include_dir
 from .pictures import colorize, save_png, side_by_side
 from .spec import PlanView
-from .views import ego_box, rotate_boxes, world_to_ego
+from .views import ego_box, rotate_boxes, rotate_points, world_points_to_ego, world_to_ego
 
 __all__ = [
     "Camera",
@@ -60,11 +60,13 @@ __all__ = [
     "render_polygons",
     "render_polylines",
     "rotate_boxes",
+    "rotate_points",
     "save_png",
     "set_simd_backend",
     "side_by_side",
     "simd_backend",
     "simd_backends",
+    "world_points_to_ego",
     "world_to_ego",
     "wrap_angle",
     "yaw_from_kitti",

@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -180,8 +181,37 @@ def _run_parallel(fn, items, jobs: int, progress: _Progress | None):
     return results, errors
 
 
+def _render_grid(args: argparse.Namespace) -> _core.PlanGrid | None:
+    """The grid of --view: the paper's for travel; for north the same size centred on the ego and
+    turned by --heading (degrees counter-clockwise from north). None after printing a usage error."""
+    if args.view == "travel":
+        if args.heading is not None:
+            print("planview render: --heading is only used with --view north", file=sys.stderr)
+            return None
+        return _core.PlanGrid()
+    if args.heading is None:
+        print(
+            "planview render: --view north needs --heading DEG (the ego's heading, degrees "
+            "counter-clockwise from north; a compass bearing b is --heading -b)",
+            file=sys.stderr,
+        )
+        return None
+    if not math.isfinite(args.heading):
+        print(
+            f"planview render: --heading must be a finite number of degrees, got {args.heading}",
+            file=sys.stderr,
+        )
+        return None
+    return _core.PlanGrid(
+        x_range=(-32.0, 32.0), y_range=(-32.0, 32.0), ego_heading=math.radians(args.heading)
+    )
+
+
 def _render(args: argparse.Namespace) -> int:
     src = Path(args.path)
+    grid = _render_grid(args)
+    if grid is None:
+        return 2
     calib = Path(args.calib) if args.calib else None
     if calib is not None and not calib.exists():
         print(f"planview render: {calib}: no such calib file or directory", file=sys.stderr)
@@ -216,7 +246,6 @@ def _render(args: argparse.Namespace) -> int:
         except OSError as e:
             print(f"planview render: {out_dir}: cannot create: {e.strerror or e}", file=sys.stderr)
             return 1
-    grid = _core.PlanGrid()
     progress = _Progress(len(frames), "planview render") if out_dir is not None else None
     try:
         _, errors = _run_parallel(lambda f: _draw(f, grid), loaded, jobs, progress)
@@ -235,7 +264,9 @@ def _render(args: argparse.Namespace) -> int:
     print(
         f"planview {_core.__version__}: {written} frame{'' if written == 1 else 's'}, "
         f"{sum(counts.values())} objects ({per_class}) "
-        f"by the {args.method} method in {elapsed:.2f} s"
+        f"by the {args.method} method"
+        + (f", north up (heading {args.heading:g} deg)" if args.view == "north" else "")
+        + f" in {elapsed:.2f} s"
     )
     if errors:
         return 1
@@ -276,6 +307,20 @@ def main(argv: list[str] | None = None) -> int:
     )
     render.add_argument(
         "--jobs", type=int, default=0, help="worker threads (default: the CPU count, at most 32)"
+    )
+    render.add_argument(
+        "--view",
+        choices=("travel", "north"),
+        default="travel",
+        help="travel: the direction of travel up, the ego at the bottom centre (default); north: north "
+        "up, the ego at the centre of a 64 m x 64 m grid, turned by --heading",
+    )
+    render.add_argument(
+        "--heading",
+        type=float,
+        metavar="DEG",
+        help="the ego's heading for --view north (required there): degrees counter-clockwise from "
+        "north, like a box yaw (a compass bearing b, clockwise, is --heading -b); the same for every frame",
     )
     args = parser.parse_args(argv)
     if args.cmakedir:

@@ -16,7 +16,9 @@ Conventions (those of the rest of planview):
 - R(a) = [[cos a, -sin a], [sin a, cos a]] is the counter-clockwise rotation by a.
 
 The **north-up view** keeps the ego at the origin but turns the picture so that the world's +Y points
-up: ``rotate_boxes(ego_frame_boxes, psi)``. With world-frame boxes,
+up: ``PlanGrid(..., ego_heading=psi)`` makes every renderer turn its ego-frame inputs by psi (in C++,
+once per call, before drawing), the same as drawing ``rotate_boxes(ego_frame_boxes, psi)`` (and
+``rotate_points`` for map layers and the history) on a grid with heading 0. With world-frame boxes,
 ``rotate_boxes(world_to_ego(boxes, (x, y, psi)), psi)`` is the world translated by (-x, -y).
 
 The ego sits at the bottom centre of the default grid (``PlanGrid()``: X in [-32, 32), Y in [0, 64)),
@@ -33,7 +35,7 @@ from typing import Any, SupportsFloat, Union
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["ego_box", "rotate_boxes", "world_to_ego"]
+__all__ = ["ego_box", "rotate_boxes", "rotate_points", "world_points_to_ego", "world_to_ego"]
 
 _TWO_PI = 2.0 * math.pi
 
@@ -90,6 +92,47 @@ def rotate_boxes(boxes: npt.ArrayLike, heading: SupportsFloat) -> npt.NDArray[np
     return out
 
 
+def _as_points(points: npt.ArrayLike, name: str) -> npt.NDArray[np.float64]:
+    arr = np.array(points, dtype=np.float64, copy=True)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"{name}: expected shape (M, 2) of (X, Y), got {arr.shape}")
+    return arr
+
+
+def rotate_points(points: npt.ArrayLike, heading: SupportsFloat) -> npt.NDArray[np.float64]:
+    """Points (M, 2) of (X, Y) turned counter-clockwise by ``heading`` (radians) about the origin,
+    R(heading) (X, Y), as a new (M, 2) float64 array: what a grid with ``ego_heading=heading`` does
+    to map layers and the ego history. Raises ValueError for a bad shape or a non-finite heading."""
+    out = _as_points(points, "points")
+    a = _angle(heading, "heading")
+    c, s = math.cos(a), math.sin(a)
+    x, y = out[:, 0].copy(), out[:, 1].copy()
+    out[:, 0] = c * x - s * y
+    out[:, 1] = s * x + c * y
+    return out
+
+
+def world_points_to_ego(points: npt.ArrayLike, ego_pose: EgoPose) -> npt.NDArray[np.float64]:
+    """World points (M, 2) in the ego frame of an ego at ``ego_pose`` = (x_e, y_e, psi):
+    R(-psi) (X - x_e, Y - y_e), as a new (M, 2) float64 array (the points of :func:`world_to_ego`).
+    Raises ValueError for bad shapes or a non-finite pose, TypeError for a pose that is not numbers."""
+    out = _as_points(points, "points")
+    xe, ye, psi = _pose(ego_pose)
+    c, s = math.cos(psi), math.sin(psi)
+    dx, dy = out[:, 0] - xe, out[:, 1] - ye
+    out[:, 0] = c * dx + s * dy
+    out[:, 1] = -s * dx + c * dy
+    return out
+
+
+def _pose(ego_pose: EgoPose) -> tuple[float, float, float]:
+    pose = np.asarray(ego_pose, dtype=object).reshape(-1)
+    if pose.shape != (3,):
+        raise ValueError(f"ego_pose: expected (x, y, psi), got {len(pose)} values")
+    xe, ye, psi = (_angle(v, "ego_pose") for v in pose)
+    return xe, ye, psi
+
+
 def world_to_ego(boxes: npt.ArrayLike, ego_pose: EgoPose) -> npt.NDArray[np.float64]:
     """World-frame boxes in the ego frame (the direction-of-travel view) of an ego at ``ego_pose``.
 
@@ -103,10 +146,7 @@ def world_to_ego(boxes: npt.ArrayLike, ego_pose: EgoPose) -> npt.NDArray[np.floa
     TypeError for a pose that is not numbers.
     """
     out = _as_boxes(boxes)
-    pose = np.asarray(ego_pose, dtype=object).reshape(-1)
-    if pose.shape != (3,):
-        raise ValueError(f"ego_pose: expected (x, y, psi), got {len(pose)} values")
-    xe, ye, psi = (_angle(v, "ego_pose") for v in pose)
+    xe, ye, psi = _pose(ego_pose)
     c, s = math.cos(psi), math.sin(psi)
     dx, dy = out[:, 0] - xe, out[:, 1] - ye
     # R(-psi) = [[c, s], [-s, c]]
