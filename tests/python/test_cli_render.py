@@ -206,3 +206,43 @@ def test_render_directory_needs_out_and_labels(tmp_path):
     empty.mkdir()
     r = run(empty, "--out", tmp_path / "o")
     assert r.returncode == 1 and "no *.txt" in r.stderr
+
+
+def centred_pixel(x, y):
+    """(row, col) of the north view's grid pixel holding plan point (x, y): 512 x 512 over X and Y in
+    [-32, 32), 0.125 m per pixel, row 0 at Y = 32."""
+    return math.floor((32.0 - y) / 0.125), math.floor((x + 32.0) / 0.125)
+
+
+@pytest.mark.parametrize("heading", [90, -90])
+def test_render_north_view(tmp_path, heading):
+    out = tmp_path / "north.png"
+    r = run(LABELS / "000003.txt", "--view", "north", "--heading", heading, "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert f"north up (heading {heading} deg)" in r.stdout
+    rgb = read_png(out)
+    # 000003: one Car at (x, z) = (1.00, 13.22). A quarter turn counter-clockwise takes (x, y) to
+    # (-y, x): (-13.22, 1.00); clockwise (heading -90) to (y, -x): (13.22, -1.00).
+    s = 1 if heading == 90 else -1
+    assert rgb[centred_pixel(-13.22 * s, 1.00 * s)].tolist() == GREEN
+    assert rgb[centred_pixel(1.00, 13.22)].tolist() == BG  # where the travel view has it
+    # The ego's box, centre (0, 2.25) heading +Y, turned: centre (-2.25 s, 0), lying along X.
+    assert rgb[centred_pixel(-2.25 * s, 0.0)].tolist() == RED
+    assert rgb[centred_pixel(-4.0 * s, 0.5)].tolist() == RED
+    assert rgb[centred_pixel(0.0, 2.25)].tolist() == BG
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--view", "north"], "--view north needs --heading"),
+        (["--heading", "30"], "--heading is only used with --view north"),
+        (["--view", "north", "--heading", "nan"], "--heading must be a finite number"),
+    ],
+)
+def test_render_view_usage_errors(tmp_path, args, words):
+    out = tmp_path / "plan.png"
+    r = run(LABELS / "000003.txt", *args, "--out", out)
+    assert r.returncode == 2
+    assert words in r.stderr
+    assert not out.exists()
