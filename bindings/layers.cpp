@@ -391,8 +391,8 @@ void bind_layers(py::module_& m) {
         py::arg("mode") = "binary",
         "Draw the ego's history, past poses as a polyline, into channel `channel` of a\n"
         "(num_classes, H, W) array.\n\n"
-        "poses: (T, 2) of plan (X, Y) or (T, 3) of (X, Y, yaw) in the grid's frame (yaw is ignored),\n"
-        "oldest first, newest last, finite. grid: a PlanGrid. channel: in [0, num_classes).\n"
+        "poses: (T, 2) of plan (X, Y) or (T, 3) of (X, Y, yaw) in the ego frame (yaw is ignored; turned\n"
+        "by grid.ego_heading), oldest first, newest last, finite. grid: a PlanGrid. channel: in [0, num_classes).\n"
         "thickness: the line width in metres, > 0.\n"
         "fade=True: pose i of T gets the value (i + 1) / T, 1 at the newest decreasing linearly to\n"
         "1 / T at the oldest, and segment i (poses i, i + 1) the value of its newer pose, (i + 2) / T;\n"
