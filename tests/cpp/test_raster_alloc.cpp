@@ -99,3 +99,25 @@ TEMPLATE_TEST_CASE("render_coverage makes no heap allocation", "[coverage][alloc
   CHECK(std::count(out8.begin(), out8.end(), std::uint8_t(255)) > 1000);  // keep the renders observable
   CHECK(std::count(outf.begin(), outf.end(), 1.0f) > 1000);
 }
+
+TEMPLATE_TEST_CASE("render_boxes and render_coverage with ego_heading allocate once per call", "[raster][alloc][views]",
+                   float, double) {
+  using T = TestType;
+  const planview::PlanGrid<T> grid(256, 256, T(-32), T(32), T(-32), T(32), T(0.8));
+  std::vector<T> boxes;
+  std::vector<std::int32_t> classes;
+  for (int i = 0; i < 300; ++i) {
+    boxes.insert(boxes.end(), {T(-30 + 0.2 * i), T(-20 + 0.13 * i), T(0.05 * i), T(1 + (i % 7)), T(0.5 + (i % 3))});
+    classes.push_back(i % 2);
+  }
+  const std::size_t n = classes.size();
+  std::vector<std::uint8_t> out8(static_cast<std::size_t>(2 * grid.num_pixels()));
+  std::vector<float> outf(out8.size());
+  long before = g_allocations.load();
+  planview::render_boxes(boxes.data(), classes.data(), n, grid, 2, out8.data());
+  CHECK(g_allocations.load() - before == 1);  // the turned boxes
+  before = g_allocations.load();
+  planview::render_coverage(boxes.data(), classes.data(), n, grid, 2, outf.data());
+  CHECK(g_allocations.load() - before == 1);
+  CHECK(std::count(out8.begin(), out8.end(), std::uint8_t(1)) > 1000);
+}
