@@ -28,18 +28,24 @@ struct PlanGrid {
   std::int64_t width = 512;   ///< W, columns
   T x0 = T(-32), x1 = T(32);  ///< metric X range [x0, x1)
   T y0 = T(0), y1 = T(64);    ///< metric Y range [y0, y1)
+  /// Turn (radians, counter-clockwise) from the ego frame into the grid: renderers
+  /// draw ego-frame inputs turned by it about the ego origin (0, 0) (views.hpp), so
+  /// the ego's heading gives the north-up view. 0 (the default) draws them as given.
+  /// The ranges and the pixel maps below are in the grid's (turned) frame.
+  T ego_heading = T(0);
 
   using Vec2 = Eigen::Matrix<T, 2, 1>;
   using Mat3 = Eigen::Matrix<T, 3, 3>;
 
   PlanGrid() = default;
 
-  /// A grid of height x width pixels over [x0, x1) x [y0, y1).
-  /// Throws std::invalid_argument (naming the argument) for sizes < 1, more than
-  /// max_pixels_per_channel pixels, non-finite, empty or inverted ranges, and pixels so
-  /// small that the grid's extent overflows in pixel units.
-  PlanGrid(std::int64_t height_, std::int64_t width_, T x0_, T x1_, T y0_, T y1_)
-      : height(height_), width(width_), x0(x0_), x1(x1_), y0(y0_), y1(y1_) {
+  /// A grid of height x width pixels over [x0, x1) x [y0, y1), inputs turned by
+  /// ego_heading_ (radians, counter-clockwise). Throws std::invalid_argument (naming
+  /// the argument) for sizes < 1, more than max_pixels_per_channel pixels,
+  /// non-finite, empty or inverted ranges, pixels so small that the grid's extent
+  /// overflows in pixel units, a non-finite ego_heading.
+  PlanGrid(std::int64_t height_, std::int64_t width_, T x0_, T x1_, T y0_, T y1_, T ego_heading_ = T(0))
+      : height(height_), width(width_), x0(x0_), x1(x1_), y0(y0_), y1(y1_), ego_heading(ego_heading_) {
     validate();
   }
 
@@ -60,6 +66,7 @@ struct PlanGrid {
     const double span = (double(x1) - double(x0)) + (double(y1) - double(y0));
     if (!(std::isfinite(4 * span / double(pixel_width())) && std::isfinite(4 * span / double(pixel_height()))))
       throw std::invalid_argument("size: pixel size too small for the grid's extent (pixel units overflow)");
+    if (!std::isfinite(ego_heading)) throw std::invalid_argument("ego_heading: must be finite");
   }
 
   /// Metres per pixel along X.
