@@ -63,7 +63,8 @@ def route_path(route: str, lane_x: float, step: float = 0.25) -> np.ndarray:
         y = np.arange(-60.0, y_start, step)
         pieces.append(np.stack([np.full_like(y, x_in), y, np.zeros_like(y), np.zeros_like(y)], 1))
         centre = np.array([x_in - sign * radius, y_start])
-        phi = np.arange(0.0, math.pi / 2, step / radius)  # heading turned so far
+        n = math.ceil(radius * math.pi / 2 / step)
+        phi = np.linspace(0.0, math.pi / 2, n + 1)[:-1]  # heading turned so far, steps just under `step`
         # On the arc: position = centre + radius * (sign*cos(phi), sin(phi)) for left (mirror for right)
         px = centre[0] + sign * radius * np.cos(phi)
         py = centre[1] + radius * np.sin(phi)

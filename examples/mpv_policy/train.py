@@ -181,7 +181,7 @@ def train_variant(variant: Variant, data: dict, args, rank: int, world: int, log
             step_s += time.perf_counter() - t0
             render_s += batch["render_s"]
             batches += 1
-            total += float(loss) * len(batch["action"])
+            total += loss.item() * len(batch["action"])
             count += len(batch["action"])
             t_wait = time.perf_counter()
         log(f"  epoch {epoch + 1}/{args.epochs}: train loss {total / max(count, 1):.3f}")
@@ -290,6 +290,7 @@ def main(argv: list[str] | None = None) -> dict:
         if rank == 0 and args.out:
             with open(args.out, "w") as fh:
                 fh.write(table + "\n\n" + timing + "\n")
+        print(f"rank {rank} of {world}: done", flush=True)
         return {
             "table": table,
             "rows": [(v.name, r) for v, r in rows],
