@@ -278,9 +278,11 @@ def main(argv: list[str] | None = None) -> dict:
         table = markdown_table(rows, prior, len(val_actions))
         render_ms = float(np.mean([r["render_ms"] for _, r in rows]))
         step_ms = float(np.mean([r["step_ms"] for _, r in rows]))
+        wait_ms = float(np.mean([r["wait_ms"] for _, r in rows]))
         timing = (
             f"per batch of {args.batch_size}: MPV render + collate {render_ms:.2f} ms "
-            f"(in the DataLoader workers), model step {step_ms:.1f} ms; "
+            f"(in the DataLoader workers), model step {step_ms:.1f} ms, "
+            f"the trainer waiting for data {wait_ms:.1f} ms; "
             f"front view {data['front_ms_per_frame']:.2f} ms per frame, rendered once"
         )
         log("")
