@@ -1,7 +1,7 @@
 """Train the MPV policy variants and print an ablation table like the paper's Table II.
 
     python -m examples.mpv_policy [--smoke] [--out table.md] [--num-workers 2]       # from the repo root
-    torchrun --nproc_per_node=2 -m examples.mpv_policy --smoke                      # DDP, gloo
+    torchrun --standalone --nproc_per_node=2 -m examples.mpv_policy --smoke         # DDP, gloo
 
 Each variant (front view only; MPV only; front + MPV; travel or north-up MPV; ground-truth or noisy
 estimates) is trained by behaviour cloning (cross-entropy, Adam) on the same synthetic frames and
@@ -81,6 +81,29 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--variants", type=str, default="all", help="comma-separated row numbers (1-based) or all")
     p.add_argument("--out", type=str, default=None, help="also write the markdown table here")
     args = p.parse_args(argv)
+    for name in (
+        "train_episodes",
+        "val_episodes",
+        "frames_per_episode",
+        "epochs",
+        "batch_size",
+        "mpv_size",
+        "width",
+    ):
+        if getattr(args, name) < 1:
+            p.error(f"--{name.replace('_', '-')}: expected an integer >= 1, got {getattr(args, name)}")
+    if (
+        min(args.front_size) < 8
+        or args.mpv_range <= 0
+        or args.lr <= 0
+        or args.noise_scale < 0
+        or args.num_workers < 0
+    ):
+        p.error("--front-size >= 8 px, --mpv-range > 0, --lr > 0, --noise-scale >= 0, --num-workers >= 0")
+    if args.variants != "all":
+        rows = args.variants.split(",")
+        if not all(r.strip().isdigit() and 1 <= int(r) <= len(VARIANTS) for r in rows):
+            p.error(f"--variants: expected 'all' or row numbers in 1..{len(VARIANTS)}, got {args.variants!r}")
     if args.smoke:
         args.train_episodes, args.val_episodes, args.frames_per_episode = 12, 6, 4
         args.epochs, args.batch_size = 1, 16

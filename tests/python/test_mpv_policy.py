@@ -217,3 +217,22 @@ def test_smoke_run_under_torchrun(tmp_path):
     assert "rank 0 of 2: done" in proc.stdout and "rank 1 of 2: done" in proc.stdout
     assert "2 process(es)" in proc.stdout
     _check_table(out.read_text())
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [(["--epochs", "0"], "--epochs"), (["--variants", "0,3"], "--variants"), (["--lr", "-1"], "--lr > 0")],
+)
+def test_bad_arguments_are_named(argv, message, capsys):
+    with pytest.raises(SystemExit):
+        train.parse_args(argv)
+    assert message in capsys.readouterr().err
+
+
+def test_policy_needs_a_branch():
+    from examples.mpv_policy.policy import Policy
+
+    with pytest.raises(ValueError, match="use_front, use_mpv"):
+        Policy(False, False)
+    logits = Policy(True, True, 3, 8)(torch.zeros(2, 3, 36, 64, dtype=torch.uint8), torch.zeros(2, 3, 32, 32))
+    assert logits.shape == (2, 9)
