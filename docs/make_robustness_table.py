@@ -61,7 +61,9 @@ CASES = [
     (
         "render",
         "output larger than memory",
-        lambda o: pv.render(BOX, [0], pv.PlanGrid(size=(1, 2**31 - 1)), 2**20),
+        lambda o: pv.render(
+            BOX, [0], pv.PlanGrid(size=(1, 2**31 - 1), x_range=(0, 2**31 - 1), y_range=(0, 1)), 2**20
+        ),
     ),
     ("render", "values that do not fit uint8", lambda o: pv.render(BOX, [0], G, 1, values=[300.0], out=o)),
     (
@@ -80,6 +82,11 @@ CASES = [
     ("PlanGrid", "size (0, 10)", lambda o: pv.PlanGrid(size=(0, 10))),
     ("PlanGrid", "size (2**16, 2**16): 2^32 pixels", lambda o: pv.PlanGrid(size=(2**16, 2**16))),
     ("PlanGrid", "inverted x_range", lambda o: pv.PlanGrid(x_range=(5, -5))),
+    (
+        "PlanGrid",
+        "needle pixels: 1e-308 m x 5.6 m (aspect above 1e6)",
+        lambda o: pv.PlanGrid(size=(83, 12), x_range=(0, 8e-307), y_range=(0.15625, 464.2)),
+    ),
     ("PlanGrid", "empty y_range", lambda o: pv.PlanGrid(y_range=(3, 3))),
     ("PlanGrid", "x_range (-1e308, 1e308): infinite extent", lambda o: pv.PlanGrid(x_range=(-1e308, 1e308))),
     ("PlanGrid", "NaN range", lambda o: pv.PlanGrid(y_range=(0, nan))),

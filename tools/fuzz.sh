@@ -25,13 +25,20 @@ for src in fuzz/fuzz_*.cpp; do
     -Iinclude -I"$eigen" "$src" -o "$work/$target"
   if [ -d "fuzz/regressions/$name" ] && [ -n "$(ls -A "fuzz/regressions/$name")" ]; then
     echo "== fuzz $name: $(ls "fuzz/regressions/$name" | wc -l) regression inputs"
-    "$work/$target" fuzz/regressions/"$name"/* 2>&1 | tail -n 1
+    "$work/$target" fuzz/regressions/"$name"/* >"$work/regressions.log" 2>&1 || {
+      cat "$work/regressions.log" >&2
+      echo "fuzz $name: a regression input fails again" >&2
+      exit 1
+    }
+    tail -n 1 "$work/regressions.log"
   fi
   [ -d "fuzz/corpus/$name" ] && cp -r "fuzz/corpus/$name/." "$work/corpus/"
   echo "== fuzz $name: $seconds s"
   (cd "$work" && "./$target" -max_total_time="$seconds" -print_final_stats=1 corpus 2>&1 |
     grep -E "^(stat::number_of_executed_units|stat::new_units_added)|ERROR|SUMMARY" || true)
-  if ls "$work"/crash-* "$work"/timeout-* "$work"/oom-* >/dev/null 2>&1; then
+  # (compgen -G: one glob at a time; `ls a* b* c*` fails as soon as any one matches nothing)
+  if compgen -G "$work/crash-*" >/dev/null || compgen -G "$work/timeout-*" >/dev/null ||
+    compgen -G "$work/oom-*" >/dev/null; then
     echo "fuzz $name: found a failing input in $work" >&2
     exit 1
   fi

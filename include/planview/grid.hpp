@@ -20,6 +20,9 @@ namespace planview {
 /// and larger requests fail with std::invalid_argument instead of allocating.
 inline constexpr std::int64_t max_pixels_per_channel = (std::int64_t(1) << 31) - 1;
 
+/// Largest ratio of a pixel's width to its height (or height to width) a grid may have.
+inline constexpr double max_pixel_aspect = 1e6;
+
 /// A plan-view raster grid. The default is the paper's: 512 x 512 px over
 /// X in [-32, 32) m, Y in [0, 64) m, the ego at the bottom centre.
 template <typename T>
@@ -42,7 +45,8 @@ struct PlanGrid {
   /// A grid of height x width pixels over [x0, x1) x [y0, y1), inputs turned by
   /// ego_heading_ (radians, counter-clockwise). Throws std::invalid_argument (naming
   /// the argument) for sizes < 1, more than max_pixels_per_channel pixels,
-  /// non-finite, empty or inverted ranges, a non-finite ego_heading.
+  /// non-finite, empty or inverted ranges, pixels more than max_pixel_aspect times
+  /// longer than wide, a non-finite ego_heading.
   PlanGrid(std::int64_t height_, std::int64_t width_, T x0_, T x1_, T y0_, T y1_, T ego_heading_ = T(0))
       : height(height_), width(width_), x0(x0_), x1(x1_), y0(y0_), y1(y1_), ego_heading(ego_heading_) {
     validate();
@@ -60,6 +64,11 @@ struct PlanGrid {
     if (!(pixel_width() > T(0) && pixel_height() > T(0) && std::isfinite(T(1) / pixel_width()) &&
           std::isfinite(T(1) / pixel_height())))
       throw std::invalid_argument("size: pixel size underflows the scalar type");
+    // A rotated box crossing a grid of needle-thin pixels reaches ~aspect x H pixels
+    // sideways, past what the coverage arithmetic can hold; no plan view needs that.
+    if (!(pixel_width() <= T(max_pixel_aspect) * pixel_height() &&
+          pixel_height() <= T(max_pixel_aspect) * pixel_width()))
+      throw std::invalid_argument("size: pixels more than 1e6 times longer than wide (x_range, y_range and size)");
     if (!std::isfinite(ego_heading)) throw std::invalid_argument("ego_heading: must be finite");
   }
 

@@ -211,6 +211,13 @@ TEMPLATE_TEST_CASE("PlanGrid validate rejects bad sizes and ranges", "[grid][err
   require_invalid_argument([&] { G(1, 1 << 20, T(0), std::numeric_limits<T>::denorm_min() * T(4), T(0), T(1)); },
                            "size");
   require_invalid_argument([&] { G(1 << 20, 1, T(0), T(1), T(0), std::numeric_limits<T>::min()); }, "size");
+  // Needle-thin pixels: more than 1e6 times longer than wide, either way (exactly 1e6 is fine).
+  require_invalid_argument([&] { G(1, 1, T(0), T(1), T(0), T(2e6)); }, "size");
+  require_invalid_argument([&] { G(1, 1, T(0), T(2e6), T(0), T(1)); }, "size");
+  require_invalid_argument([&] { G(12, 83, T(0), T(1e-30), T(0), T(464)); }, "size");
+  CHECK_NOTHROW(G(1, 1, T(0), T(1), T(0), T(1e6)));
+  CHECK_NOTHROW(G(1, 1, T(0), T(1e6), T(0), T(1)));
+  CHECK_NOTHROW(G(1000, 1, T(0), T(1), T(0), T(1e9)));  // aspect 1e6 from the pixel counts
   // validate() on a default grid whose fields are edited afterwards.
   G g;
   g.height = 0;

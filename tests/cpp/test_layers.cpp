@@ -320,7 +320,7 @@ TEST_CASE("layers: fill_polygon: preconditions name the argument and nothing is 
     for (auto v : img) CHECK(v == 7);
   }
   const std::vector<double> far = {0.0, 0.0, 1e308, 0.0, 0.0, 1.0};
-  const planview::PlanGrid<double> tiny(4, 4, 0.0, 1e-300, 0.0, 1.0);
+  const planview::PlanGrid<double> tiny(4, 4, 0.0, 1e-300, 0.0, 1e-300);  // pixels 2.5e-301 m square
   std::vector<std::uint8_t> img(16, 7);
   require_invalid_argument([&] { planview::fill_polygon(far.data(), 3, tiny, std::uint8_t(1), img.data()); },
                            "polygon: vertex 1 is too far");

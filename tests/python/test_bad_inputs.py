@@ -299,7 +299,24 @@ def test_plan_grid_size_not_positive(size):
 )
 def test_plan_grid_too_many_pixels(size):
     check_rejected(ValueError, "size", lambda: pv.PlanGrid(size=size))
-    assert pv.PlanGrid(size=(1, pv.max_pixels_per_channel)).width == 2**31 - 1  # the limit itself is fine
+    # the limit itself is fine (1 m pixels)
+    limit = pv.PlanGrid(size=(1, pv.max_pixels_per_channel), x_range=(0.0, 2.0**31 - 1), y_range=(0.0, 1.0))
+    assert limit.width == 2**31 - 1
+
+
+@pytest.mark.parametrize(
+    "x_range, y_range, size",
+    [
+        ((0.0, 1.0), (0.0, 2e6), (1, 1)),
+        ((0.0, 2e6), (0.0, 1.0), (1, 1)),
+        ((0.0, 8e-307), (0.15625, 464.2), (83, 12)),
+    ],
+)
+def test_plan_grid_needle_pixels(x_range, y_range, size):
+    # pixels more than 1e6 times longer than wide (the last: a fuzzer's grid, 1e-308 m x 5.6 m pixels)
+    check_rejected(ValueError, "size", lambda: pv.PlanGrid(size=size, x_range=x_range, y_range=y_range))
+    edge = pv.PlanGrid(size=(1, 1), x_range=(0.0, 1.0), y_range=(0.0, 1e6))  # exactly 1e6: accepted
+    assert edge.pixel_size == (1e6, 1.0)  # (sy, sx)
 
 
 @pytest.mark.parametrize("size", [(5.5, 5), (5,), (1, 2, 3), "55", None])

@@ -38,7 +38,8 @@ def test_a_million_boxes_in_one_call():
 
 
 def test_outputs_larger_than_memory_are_refused_before_allocating():
-    grid = pv.PlanGrid(size=(1, pv.max_pixels_per_channel))  # the largest channel
+    # the largest channel, 1 m pixels
+    grid = pv.PlanGrid(size=(1, pv.max_pixels_per_channel), x_range=(0.0, 2.0**31 - 1), y_range=(0.0, 1.0))
     with pytest.raises(ValueError, match="num_classes, grid"):
         pv.render(np.zeros((0, 5)), np.zeros(0, int), grid, 2**20, dtype=np.float64)
     with pytest.raises(ValueError, match="num_classes, grid"):
