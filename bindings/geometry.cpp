@@ -260,8 +260,8 @@ void bind_geometry(py::module_& m) {
            py::kw_only(), py::arg("ego_heading") = 0.0,
            "A grid of size (H, W) over x_range x y_range, inputs turned by ego_heading (radians,\n"
            "counter-clockwise; keyword only). Raises ValueError for sizes < 1, more than\n"
-           "max_pixels_per_channel pixels, empty, inverted or non-finite ranges, pixels so small that the\n"
-           "grid's extent overflows in pixel units, or a non-finite ego_heading.")
+           "max_pixels_per_channel pixels, empty, inverted or non-finite ranges, pixels more than 1e6 times\n"
+           "longer than wide, or a non-finite ego_heading.")
       .def_property_readonly("size", [](const GridD& g) { return py::make_tuple(g.height, g.width); },
                              "(H, W) in pixels.")
       .def_property_readonly("height", [](const GridD& g) { return g.height; }, "H, rows.")

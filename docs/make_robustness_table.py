@@ -61,7 +61,9 @@ CASES = [
     (
         "render",
         "output larger than memory",
-        lambda o: pv.render(BOX, [0], pv.PlanGrid(size=(1, 2**31 - 1)), 2**20),
+        lambda o: pv.render(
+            BOX, [0], pv.PlanGrid(size=(1, 2**31 - 1), x_range=(0, 2**31 - 1), y_range=(0, 1)), 2**20
+        ),
     ),
     ("render", "values that do not fit uint8", lambda o: pv.render(BOX, [0], G, 1, values=[300.0], out=o)),
     (
@@ -80,6 +82,11 @@ CASES = [
     ("PlanGrid", "size (0, 10)", lambda o: pv.PlanGrid(size=(0, 10))),
     ("PlanGrid", "size (2**16, 2**16): 2^32 pixels", lambda o: pv.PlanGrid(size=(2**16, 2**16))),
     ("PlanGrid", "inverted x_range", lambda o: pv.PlanGrid(x_range=(5, -5))),
+    (
+        "PlanGrid",
+        "needle pixels: 1e-308 m x 5.6 m (aspect above 1e6)",
+        lambda o: pv.PlanGrid(size=(83, 12), x_range=(0, 8e-307), y_range=(0.15625, 464.2)),
+    ),
     ("PlanGrid", "empty y_range", lambda o: pv.PlanGrid(y_range=(3, 3))),
     ("PlanGrid", "x_range (-1e308, 1e308): infinite extent", lambda o: pv.PlanGrid(x_range=(-1e308, 1e308))),
     ("PlanGrid", "NaN range", lambda o: pv.PlanGrid(y_range=(0, nan))),
@@ -129,7 +136,7 @@ CASES = [
     (
         "PlanGrid",
         "size (1, 2**31 - 1): the largest channel",
-        lambda o: pv.PlanGrid(size=(1, 2**31 - 1)).width,
+        lambda o: pv.PlanGrid(size=(1, 2**31 - 1), x_range=(0, 2**31 - 1), y_range=(0, 1)).width,
     ),
     ("PlanGrid", "size (1, 2**31): one pixel more", lambda o: pv.PlanGrid(size=(1, 2**31))),
     (
@@ -150,7 +157,14 @@ CASES = [
     (
         "render_batch",
         "B x C x H x W = 2^62 x 2^20 x (2^31 - 1), beyond int64",
-        lambda o: pv.render_batch(BOX, [0], [0], 2**62, pv.PlanGrid(size=(1, 2**31 - 1)), 2**20),
+        lambda o: pv.render_batch(
+            BOX,
+            [0],
+            [0],
+            2**62,
+            pv.PlanGrid(size=(1, 2**31 - 1), x_range=(0, 2**31 - 1), y_range=(0, 1)),
+            2**20,
+        ),
     ),
     ("render_batch", "batch_size 2**63", lambda o: pv.render_batch(BOX, [0], [0], 2**63, G, 1)),
     (
@@ -258,8 +272,8 @@ CPP_EDGES = [
     ),
     (
         "PlanGrid::validate",
-        "12 columns over 7.2e-308 m, 51 rows over 404 m; 4 x 4 over 1e-305 m x 1000 m / over 1e-300 m x 1000 m",
-        "`std::invalid_argument` naming `size` (before the fix: accepted, and coverage lost covered pixels) / accepted, exact coverage",
+        "12 columns over 7.2e-308 m, 51 rows over 404 m (found by the campaign below); 4 x 4 over 1e-305 m x 1000 m / over 0.01 m x 1000 m",
+        "`std::invalid_argument` naming `size` (pixels more than 1e6 times longer than wide; before: accepted, and coverage lost covered pixels) / accepted, exact coverage",
     ),
     (
         "perplexity (vector overload)",
@@ -278,7 +292,7 @@ for about 10 minutes instead (libFuzzer with ASan and UBSan, clang 14, `-O1`, on
 
 | target | time | executions | result |
 |---|---|---|---|
-| `fuzz_render` | 60 s + 540 s | 26,800 + 830,218 | one failure, fixed: on a grid of 12 columns over 7.2e-308 m (pixels 6e-309 m wide) and 51 rows over 404 m, `render_coverage` gave 0 to pixels whose centre a box contains, because the grid is ~7e310 pixel widths tall and the pixel units overflowed. `PlanGrid::validate` now refuses grids whose extent overflows in pixel units (`fuzz/regressions/render/subnormal-pixel-width-coverage`, `tests/cpp/test_size_limits.cpp`, `tests/python/test_limits.py`). The 540 s after the fix found nothing. |
+| `fuzz_render` | 60 s + 540 s | 26,800 + 830,218 | one failure: on a grid of 12 columns over 7.2e-308 m (pixels 6e-309 m wide) and 51 rows over 404 m, `render_coverage` gave 0 to pixels whose centre a box contains, because the grid is ~7e310 pixel widths tall and the pixel units overflowed. Fixed in `PlanGrid::validate` (the same bug was found in parallel on main, whose fix, refusing pixels more than 1e6 times longer than wide, is the one kept); the input is `fuzz/regressions/render/subnormal-pixel-width-coverage`, tested in `tests/cpp/test_size_limits.cpp` and `tests/python/test_limits.py`. The 540 s after the fix found nothing. |
 | `fuzz_front_depth` | 600 s | 5,170,078 | no failure |
 | `fuzz_layers` | 600 s | 1,947,791 | no failure |
 

@@ -171,8 +171,8 @@ class PlanGrid(metaclass=_pybind11_type):
     ) -> None:
         """A grid of size (H, W) over x_range x y_range, inputs turned by ego_heading (radians,
         counter-clockwise; keyword only). Raises ValueError for sizes < 1, more than
-        max_pixels_per_channel pixels, empty, inverted or non-finite ranges, pixels so small that the
-        grid's extent overflows in pixel units, or a non-finite ego_heading."""
+        max_pixels_per_channel pixels, empty, inverted or non-finite ranges, pixels more than 1e6 times
+        longer than wide, or a non-finite ego_heading."""
 
     @property
     def size(self) -> tuple[int, int]:

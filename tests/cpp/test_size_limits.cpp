@@ -40,7 +40,7 @@ TEMPLATE_TEST_CASE("the largest channels and channel counts pass the checks with
   // C x H x W = 2^20 x (2^31 - 1), about 2^51 elements: valid arguments (nothing is rendered).
   for (const auto& hw : {std::pair<std::int64_t, std::int64_t>{1, kMaxPixels}, {kMaxPixels, 1}, {46340, 46340}}) {
     INFO(hw.first << " x " << hw.second);
-    const planview::PlanGrid<T> g(hw.first, hw.second, T(0), T(1), T(0), T(1));
+    const planview::PlanGrid<T> g(hw.first, hw.second, T(0), T(hw.second), T(0), T(hw.first));  // 1 m pixels
     CHECK(g.num_pixels() == hw.first * hw.second);
     CHECK_NOTHROW(planview::check_render_args(no_boxes, no_classes, 0, g, int(kMaxClasses)));
   }
@@ -62,7 +62,7 @@ TEST_CASE("render_batch refuses B x C x H x W beyond max_batch_elements before i
   const double* no_boxes = nullptr;
   const std::int32_t* no_classes = nullptr;
   const std::int64_t* no_frames = nullptr;
-  const planview::PlanGridd widest(1, kMaxPixels, 0, 1, 0, 1);
+  const planview::PlanGridd widest(1, kMaxPixels, 0, double(kMaxPixels), 0, 1);  // 1 m pixels
   // (2^31 - 1) frames of 2^20 x (2^31 - 1): about 2^82 elements. Regression: this passed the
   // checks, and frame f's offset f * C * H * W overflowed int64.
   require_invalid_argument(
@@ -83,7 +83,7 @@ TEST_CASE("render_batch refuses B x C x H x W beyond max_batch_elements before i
       "max_batch_elements");
   // 2^20 channels on a 1 x 2^10 grid: 2^30 elements per frame; 2^30 - 1 frames fit, 2^30
   // frames (exactly 2^60 elements) do not.
-  const planview::PlanGridd small(1, 1024, 0, 1, 0, 1);
+  const planview::PlanGridd small(1, 1024, 0, 1024, 0, 1);
   CHECK_NOTHROW(planview::check_render_batch_args(no_boxes, no_classes, no_frames, 0, (std::int64_t(1) << 30) - 1,
                                                   small, int(kMaxClasses)));
   require_invalid_argument(
@@ -251,20 +251,21 @@ TEST_CASE("perplexity's vector overload: a class count whose product with N wrap
   CHECK(planview::perplexity(logits, 2, std::vector<int>{0, 1}) == Approx(0.6931471805599453).epsilon(1e-12));
 }
 
-TEST_CASE("grids whose extent overflows in pixel units are refused; just inside, coverage stays exact",
+TEST_CASE("grids of needle-thin pixels are refused; at an aspect of 1e5, coverage stays exact",
           "[limits][grid][coverage]") {
   // Regression (fuzz/regressions/render/subnormal-pixel-width-coverage): 12 columns over
   // 7.2e-308 m make pixels 6e-309 m wide, so the 404 m tall grid is ~7e310 pixel widths tall:
   // the coverage rasterizer's pixel units overflowed to infinity and covered centres got 0.
+  // Such grids are refused (pixels more than max_pixel_aspect = 1e6 times longer than wide).
   require_invalid_argument([] { planview::PlanGridd(51, 12, 0.0, 7.2467007546494243e-308, 59.984375, 464.21875); },
                            "size");
   require_invalid_argument([] { planview::PlanGridd(4, 4, 0.0, 1e-305, 0.0, 1000.0); }, "size");
   require_invalid_argument([] { planview::PlanGridd(4, 4, 0.0, 1000.0, 0.0, 1e-305); }, "size");
-  // 4 x 4 over 1e-300 m x 1000 m (4 * extent / pixel width = 1.6e304) is accepted and works:
-  // a 1e144 m square over it covers everything; a box X in [1e-300 / 4, 3e-300 / 4] (columns 1
-  // and 2), Y in [450, 550] (a fifth of rows 1 and 2, each 250 m) covers 4 x 0.2 and no centre.
-  const planview::PlanGridd g(4, 4, 0.0, 1e-300, 0.0, 1000.0);
-  const double boxes[10] = {0.0, 500.0, 0.3, 1e144, 1e144, 0.5e-300, 500.0, 0.0, 100.0, 0.5e-300};
+  // 4 x 4 over 0.01 m x 1000 m (pixels 2.5 mm x 250 m, aspect 1e5) works: a 1e144 m square over
+  // it covers everything; a box X in [2.5, 7.5] mm (columns 1 and 2), Y in [450, 550] (a fifth of
+  // rows 1 and 2) covers 4 x 0.2 and no pixel centre.
+  const planview::PlanGridd g(4, 4, 0.0, 0.01, 0.0, 1000.0);
+  const double boxes[10] = {0.0, 500.0, 0.3, 1e144, 1e144, 0.005, 500.0, 0.0, 100.0, 0.005};
   const std::int32_t cls[2] = {0, 1};
   std::vector<double> cov(32, -1.0);
   planview::render_coverage(boxes, cls, 2, g, 2, cov.data());

@@ -38,7 +38,8 @@ def test_a_million_boxes_in_one_call():
 
 
 def test_outputs_larger_than_memory_are_refused_before_allocating():
-    grid = pv.PlanGrid(size=(1, pv.max_pixels_per_channel))  # the largest channel
+    # the largest channel, 1 m pixels
+    grid = pv.PlanGrid(size=(1, pv.max_pixels_per_channel), x_range=(0.0, 2.0**31 - 1), y_range=(0.0, 1.0))
     with pytest.raises(ValueError, match="num_classes, grid"):
         pv.render(np.zeros((0, 5)), np.zeros(0, int), grid, 2**20, dtype=np.float64)
     with pytest.raises(ValueError, match="num_classes, grid"):
@@ -64,7 +65,7 @@ def test_coverage_of_boxes_far_larger_than_the_grid():
 def test_batch_output_sizes_beyond_int64_are_refused_without_overflow():
     # B x C x H x W up to about 2^113 elements: the memory check divides instead of multiplying,
     # so each is refused with the documented message; batch sizes beyond int64 are out of range.
-    grid = pv.PlanGrid(size=(1, pv.max_pixels_per_channel))
+    grid = pv.PlanGrid(size=(1, pv.max_pixels_per_channel), x_range=(0.0, 2.0**31 - 1), y_range=(0.0, 1.0))
     none = np.zeros((0, 5)), np.zeros(0, int), np.zeros(0, int)
     for batch_size in (2**31 - 1, 2**33 + 1, 2**62, 2**63 - 1):
         with pytest.raises(ValueError, match="num_classes, grid: the output"):
@@ -106,11 +107,12 @@ def test_grids_one_pixel_wide_or_high(size):
     assert cov.sum() == pytest.approx(h * w / 2, rel=1e-12)
 
 
-def test_grids_whose_extent_overflows_in_pixel_units_are_refused():
+def test_grids_of_needle_thin_pixels_are_refused():
     # Regression (fuzz): pixels 6e-309 m wide on a 404 m tall grid put the grid ~7e310 pixel
-    # widths tall; coverage then lost every pixel. Such grids are refused; 1e-300 m still works.
-    with pytest.raises(ValueError, match="size: pixel size too small for the grid's extent"):
+    # widths tall; coverage then lost every pixel. Such grids (aspect above 1e6) are refused;
+    # at an aspect of 1e5 a box far larger than the grid still covers every pixel wholly.
+    with pytest.raises(ValueError, match="size: pixels more than 1e6 times longer than wide"):
         pv.PlanGrid(size=(51, 12), x_range=(0.0, 7.2467007546494243e-308), y_range=(59.984375, 464.21875))
-    grid = pv.PlanGrid(size=(4, 4), x_range=(0.0, 1e-300), y_range=(0.0, 1000.0))
+    grid = pv.PlanGrid(size=(4, 4), x_range=(0.0, 0.01), y_range=(0.0, 1000.0))
     cov = pv.render([[0.0, 500.0, 0.3, 1e144, 1e144]], [0], grid, 1, mode="coverage", dtype=np.float64)
     np.testing.assert_allclose(cov, 1.0, rtol=1e-12)
