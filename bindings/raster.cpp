@@ -9,6 +9,7 @@
 #include "planview/grid.hpp"
 #include "planview/raster/batch.hpp"
 #include "planview/raster/coverage.hpp"
+#include "planview/raster/coverage_batch.hpp"
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/render.hpp"
 #include "planview/raster/values.hpp"
@@ -144,10 +145,10 @@ py::object render_impl(py::handle boxes, py::handle classes, const GridD& grid, 
   return std::move(result);
 }
 
-/// pv.render_batch: see its docstring below.
+/// pv.render_batch: see its docstring below. coverage selects mode="coverage".
 py::object render_batch_impl(py::handle boxes, py::handle classes, py::handle frame_index, std::int64_t batch_size,
                              const GridD& grid, std::int64_t num_classes_, py::object dtype, py::object out,
-                             std::int64_t threads) {
+                             std::int64_t threads, bool coverage = false, Combine combine_ = Combine::unset) {
   const int num_classes = checked_num_classes(num_classes_);
   if (batch_size < 1) throw py::value_error("batch_size: must be >= 1");
   if (threads < 0 || threads > 4096) throw py::value_error("threads: must be in [0, 4096] (0 means all cores)");
@@ -156,14 +157,28 @@ py::object render_batch_impl(py::handle boxes, py::handle classes, py::handle fr
   py::array ids = convert_ids(classes, n, "classes");
   auto frames = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(
       convert_ids(frame_index, n, "frame_index"));
+  // As in render: binary boxes are OR-ed whatever combine says; coverage takes 'sum' or 'max'.
+  if (coverage && combine_ == Combine::overwrite)
+    throw py::value_error("combine: 'overwrite' needs per-box values (mode='coverage' takes 'sum' or 'max')");
+  const CoverageCombine combine = combine_ == Combine::max ? CoverageCombine::max : CoverageCombine::sum;
   OutType type;
+  const OutType fallback = coverage ? OutType::f32 : OutType::u8;
   if (out.is_none())
-    check_output_size(batch_size, num_classes, grid, dtype.is_none() ? OutType::u8 : dtype_arg(dtype));
-  py::array result = prepare_out(out, dtype, {batch_size, num_classes, grid.height, grid.width}, type);
+    check_output_size(batch_size, num_classes, grid, dtype.is_none() ? fallback : dtype_arg(dtype));
+  if (coverage && out.is_none() && !dtype.is_none() && dtype_arg(dtype) == OutType::boolean)
+    throw py::type_error("dtype: bool is not supported by mode='coverage' (use float32, float64 or uint8)");
+  py::array result = prepare_out(out, dtype, {batch_size, num_classes, grid.height, grid.width}, type, fallback);
+  if (coverage && type == OutType::boolean)
+    throw py::type_error("out: dtype bool is not supported by mode='coverage' (use float32, float64 or uint8)");
   void* data = result.mutable_data();
   with_types(type, ids, data, [&](auto* cls, auto* dst) {
     py::gil_scoped_release release;
-    render_batch(b.data(), cls, frames.data(), n, batch_size, grid, num_classes, dst, static_cast<int>(threads));
+    if (!coverage) {
+      render_batch(b.data(), cls, frames.data(), n, batch_size, grid, num_classes, dst, static_cast<int>(threads));
+    } else if constexpr (!std::is_same<std::remove_pointer_t<decltype(dst)>, bool>::value) {
+      render_coverage_batch(b.data(), cls, frames.data(), n, batch_size, grid, num_classes, dst, combine,
+                            static_cast<int>(threads));
+    }
   });
   return std::move(result);
 }
@@ -247,13 +262,14 @@ PyObject* render_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, Py
 
 PyObject* render_batch_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
   return guarded([&] {
-    static const char* const names[] = {"boxes", "classes", "frame_index", "batch_size", "grid",
-                                        "num_classes", "dtype", "out", "threads"};
-    PyObject* a[9];
-    parse_arguments("render_batch", names, 6, 9, args, nargs, kwnames, a);
+    static const char* const names[] = {"boxes", "classes", "frame_index", "batch_size", "grid", "num_classes",
+                                        "dtype", "out",     "threads",     "mode",       "combine"};
+    PyObject* a[11];
+    parse_arguments("render_batch", names, 6, 11, args, nargs, kwnames, a);
+    const bool coverage = a[9] && choice_arg(a[9], "mode", "binary", "coverage") == 1;
     return render_batch_impl(a[0], a[1], a[2], int_arg(a[3], "batch_size"), grid_arg(a[4]),
                              int_arg(a[5], "num_classes"), optional_arg(a[6]), optional_arg(a[7]),
-                             a[8] ? int_arg(a[8], "threads") : 0);
+                             a[8] ? int_arg(a[8], "threads") : 0, coverage, combine_arg(a[10]));
   });
 }
 
@@ -282,13 +298,15 @@ PyMethodDef fast_methods[] = {
      "argument before anything is written."},
     {"render_batch", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_batch_fastcall)),
      METH_FASTCALL | METH_KEYWORDS,
-     "render_batch(boxes, classes, frame_index, batch_size, grid, num_classes, dtype=None, out=None, threads=0)"
+     "render_batch(boxes, classes, frame_index, batch_size, grid, num_classes, dtype=None, out=None, threads=0,"
+     " mode='binary', combine=None)"
      "\n--\n\n"
      "Render a batch of frames into a (batch_size, num_classes, H, W) array.\n\n"
      "boxes (N, 5) and classes (N,) as in render; frame_index (N,) integers in [0, batch_size) say which\n"
-     "frame each box belongs to. Frame f equals render() of the boxes with frame_index == f.\n"
-     "threads: worker threads (0 = all cores), started per call with the GIL released. dtype and out\n"
-     "as in render; bad input raises ValueError or TypeError naming the argument before any write."},
+     "frame each box belongs to. Frame f equals render() of the boxes with frame_index == f (same mode\n"
+     "and combine). threads: worker threads (0 = all cores), started per call with the GIL released.\n"
+     "dtype, out, mode ('binary' or 'coverage') and combine ('sum' or 'max' in coverage mode) as in\n"
+     "render; bad input raises ValueError or TypeError naming the argument before any write."},
     {nullptr, nullptr, 0, nullptr}};
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "planview/metrics.hpp"
 #include "planview/raster/box_spans.hpp"
 #include "planview/raster/coverage.hpp"
+#include "planview/raster/coverage_batch.hpp"
 #include "planview/raster/coverage_grad.hpp"
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/batch.hpp"

@@ -359,13 +359,16 @@ def render_batch(
     *,
     out: npt.NDArray[_OutT],
     threads: int = 0,
+    mode: _Mode = "binary",
+    combine: _Combine | None = None,
 ) -> npt.NDArray[_OutT]:
     """Render a batch of frames into a (batch_size, num_classes, H, W) array.
 
     boxes (N, 5) and classes (N,) as in render; frame_index (N,) integers in [0, batch_size) say which
-    frame each box belongs to. Frame f equals render() of the boxes with frame_index == f.
-    threads: worker threads (0 = all cores), started per call with the GIL released. dtype and out
-    as in render; bad input raises ValueError or TypeError naming the argument before any write."""
+    frame each box belongs to. Frame f equals render() of the boxes with frame_index == f (same mode
+    and combine). threads: worker threads (0 = all cores), started per call with the GIL released.
+    dtype, out, mode ('binary' or 'coverage') and combine ('sum' or 'max' in coverage mode) as in
+    render; bad input raises ValueError or TypeError naming the argument before any write."""
 
 @overload
 def render_batch(
@@ -378,6 +381,8 @@ def render_batch(
     dtype: npt.DTypeLike | None = None,
     out: npt.NDArray[Any] | None = None,
     threads: int = 0,
+    mode: _Mode = "binary",
+    combine: _Combine | None = None,
 ) -> npt.NDArray[Any]: ...
 def simd_backend() -> Literal["scalar", "sse2", "avx2", "avx512"]:
     """The SIMD kernel in use: 'scalar', 'sse2', 'avx2' or 'avx512'. By default the fastest this CPU

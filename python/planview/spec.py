@@ -331,10 +331,9 @@ class PlanView:
     ) -> npt.NDArray[Any]:
         """Render a list of samples into a (B, C, H, W) array of the spec's dtype, or into ``out``.
 
-        Frame b equals ``self(samples[b])``. In binary mode all samples go to one
-        :func:`planview.render_batch` call (their boxes concatenated, with a frame index), on
-        ``threads`` threads (0 = all cores) with the GIL released; in coverage mode, which the batch
-        renderer does not offer, the frames are rendered one by one into ``out``. An empty list gives
+        Frame b equals ``self(samples[b])``. All samples go to one :func:`planview.render_batch`
+        call (their boxes concatenated, with a frame index, in the spec's mode and combine), on
+        ``threads`` threads (0 = all cores) with the GIL released. An empty list gives
         a (0, C, H, W) array. Errors name the sample and the key (``samples[3]['classes']: ...``);
         nothing is written when a sample is malformed.
         """
@@ -354,27 +353,22 @@ class PlanView:
                 raise TypeError(f"out: expected dtype {self._dtype.name}, got {out.dtype.name}")
         if b == 0:
             return out if out is not None else np.zeros(shape, self._dtype)
-        if self._mode == "coverage":
-            if out is None:
-                out = np.empty(shape, self._dtype)
-            for i, (boxes, channels) in enumerate(prepared):
-                render(
-                    boxes,
-                    channels,
-                    self._grid,
-                    self.num_channels,
-                    self._dtype,
-                    out[i],
-                    mode="coverage",
-                    combine=cast(Combine, self._combine),
-                )
-            return out
         counts = [len(p[0]) for p in prepared]
         boxes = np.concatenate([p[0] for p in prepared])
         channels = np.concatenate([p[1] for p in prepared])
         frame_index = np.repeat(np.arange(b, dtype=np.int64), counts)
         return render_batch(
-            boxes, channels, frame_index, b, self._grid, self.num_channels, self._dtype, out, int(threads)
+            boxes,
+            channels,
+            frame_index,
+            b,
+            self._grid,
+            self.num_channels,
+            self._dtype,
+            out,
+            int(threads),
+            mode=cast(Mode, self._mode),
+            combine=cast(Combine, self._combine),
         )
 
     # --- helpers --------------------------------------------------------------------------------
