@@ -27,7 +27,9 @@ add_executable(planview_tests
                test_coverage.cpp
                test_values.cpp
                test_layers.cpp
-               test_coverage_grad.cpp)
+               test_coverage_grad.cpp
+               test_coverage_batch.cpp
+               test_coverage_simd.cpp)
 target_link_libraries(planview_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
 planview_warnings(planview_tests)
 catch_discover_tests(planview_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)

@@ -67,6 +67,35 @@ def test_backend_matches_scalar_bit_for_bit(backend, restore_backend):
         assert got.tobytes() == expected.tobytes(), f"trial {trial}: {backend} differs from scalar"
 
 
+COVERAGE_DTYPES = (np.uint8, np.float32, np.float64)
+
+
+@pytest.mark.parametrize("backend", [b for b in pv.simd_backends() if b != "scalar"])
+def test_coverage_backend_matches_scalar_bit_for_bit(backend, restore_backend):
+    """mode="coverage" (render and render_batch): the SIMD coverage kernels write the scalar ones'
+    bytes, for every output dtype and both combines."""
+    rng = np.random.default_rng(4321)
+    for trial in range(2000):
+        boxes, classes, grid = random_scene(rng)
+        dtype = COVERAGE_DTYPES[trial % len(COVERAGE_DTYPES)]
+        combine = ("sum", "max")[(trial // len(COVERAGE_DTYPES)) % 2]
+        kwargs = {"dtype": dtype, "mode": "coverage", "combine": combine}
+        pv.set_simd_backend("scalar")
+        expected = pv.render(boxes, classes, grid, 3, **kwargs)
+        pv.set_simd_backend(backend)
+        got = pv.render(boxes, classes, grid, 3, **kwargs)
+        assert got.tobytes() == expected.tobytes(), f"trial {trial}: {backend} coverage differs from scalar"
+        if trial % 20 == 0:
+            frames = rng.integers(0, 3, len(boxes))
+            batch = pv.render_batch(boxes, classes, frames, 3, grid, 3, threads=2, **kwargs)
+            pv.set_simd_backend("scalar")
+            for f in range(3):
+                mine = frames == f
+                assert (
+                    batch[f].tobytes() == pv.render(boxes[mine], classes[mine], grid, 3, **kwargs).tobytes()
+                )
+
+
 @pytest.mark.parametrize("backend", pv.simd_backends())
 def test_many_boxes_beyond_the_stack_chunk(backend, restore_backend):
     # More boxes than one set-up chunk (256): the rest are drawn box by box; same image.

@@ -17,7 +17,11 @@
 #include "planview/box.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/coverage_box.hpp"
+#include "planview/raster/dispatch.hpp"
+#include "planview/raster/kernels/coverage_avx2.hpp"
 #include "planview/raster/render.hpp"
+
+PLANVIEW_FP_EXACT_BEGIN
 
 namespace planview {
 namespace detail {
@@ -27,6 +31,9 @@ Box<T> coverage_box_at(const T* boxes_n5, std::size_t i) {
   const T* b = boxes_n5 + 5 * i;
   return Box<T>{b[0], b[1], b[2], b[3], b[4]};
 }
+
+/// The k-th box of a frame: order[k], or k when order is null (the whole input).
+inline std::size_t frame_box(const std::size_t* order, std::size_t k) { return order ? order[k] : k; }
 
 /// Boxes set up once per call and kept on the stack (16 KB); the uint8 path sets
 /// up further boxes again for every tile.
@@ -41,9 +48,11 @@ struct CoverageHead {
   std::size_t head = 0;                // boxes looked at, min(n, coverage_chunk)
 
   template <typename T, typename Class>
-  CoverageHead(const T* boxes_n5, const Class* classes, std::size_t n, const CoverageGrid& g) {
+  CoverageHead(const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
+               const CoverageGrid& g) {
     head = n < coverage_chunk ? n : coverage_chunk;
-    for (std::size_t i = 0; i < head; ++i) {
+    for (std::size_t k = 0; k < head; ++k) {
+      const std::size_t i = frame_box(order, k);
       const CoverageQuad q = setup_coverage_quad(coverage_box_at(boxes_n5, i), g);
       if (q.empty()) continue;
       quads[size] = q;
@@ -83,12 +92,12 @@ inline std::size_t class_end(const CoverageHead& h, std::size_t p, int c) {
 
 /// Float or double output: per channel and tile of rows, zero the tile and draw the
 /// boxes that reach it while it is in cache; boxes beyond the head after the frame.
-template <typename T, typename Class, typename Out, typename Op>
-void render_coverage_direct(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid,
-                            int num_classes, Out* out, Op op) {
+template <typename Kernels, typename T, typename Class, typename Out, typename Op>
+void render_coverage_direct(const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
+                            const PlanGrid<T>& grid, int num_classes, Out* out, Op op) {
   const CoverageGrid g(grid);
   const std::int64_t plane = grid.num_pixels(), width = grid.width, height = grid.height;
-  const CoverageHead head(boxes_n5, classes, n, g);
+  const CoverageHead head(boxes_n5, classes, order, n, g);
   const std::int64_t rows = std::int64_t(PLANVIEW_COVERAGE_TILE_BYTES) / (width * std::int64_t(sizeof(Out)));
   const std::int64_t step = rows > 0 ? rows : 1;
   std::size_t p = 0;
@@ -104,16 +113,17 @@ void render_coverage_direct(const T* boxes_n5, const Class* classes, std::size_t
       const std::int64_t t1 = t0 + step < height ? t0 + step : height;
       zero_output(channel + t0 * width, (t1 - t0) * width);
       sweep.tile(t0, t1, [&](const CoverageQuad& quad) {
-        draw_coverage_rows(quad, t0, t1, 0, width, channel, width, 0, 0, op);
+        Kernels::draw_rows(quad, t0, t1, 0, width, channel, width, 0, 0, op);
       });
     }
     p = q;
   }
-  for (std::size_t i = head.head; i < n; ++i) {
+  for (std::size_t k = head.head; k < n; ++k) {
+    const std::size_t i = frame_box(order, k);
     const CoverageQuad q = setup_coverage_quad(coverage_box_at(boxes_n5, i), g);
     if (!q.empty())
-      draw_coverage_rows(q, q.row_begin, q.row_end, 0, width, out + plane * static_cast<std::int64_t>(classes[i]),
-                         width, 0, 0, op);
+      Kernels::draw_rows(q, q.row_begin, q.row_end, 0, width,
+                                  out + plane * static_cast<std::int64_t>(classes[i]), width, 0, 0, op);
   }
 }
 
@@ -124,12 +134,12 @@ constexpr std::int64_t coverage_tile_rows = 64;
 
 /// uint8 output: per channel and tile, accumulate the exact combined coverage in
 /// double, then zero the tile of the output and store round(255 * coverage) where boxes drew.
-template <typename T, typename Class, typename Op>
-void render_coverage_u8(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid,
-                        int num_classes, std::uint8_t* out, Op op) {
+template <typename Kernels, typename T, typename Class, typename Op>
+void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
+                        const PlanGrid<T>& grid, int num_classes, std::uint8_t* out, Op op) {
   const CoverageGrid g(grid);
   const std::int64_t plane = grid.num_pixels(), width = grid.width, height = grid.height;
-  const CoverageHead head(boxes_n5, classes, n, g);
+  const CoverageHead head(boxes_n5, classes, order, n, g);
   const std::int64_t tile_w = width < coverage_tile_pixels ? width : coverage_tile_pixels;
   const std::int64_t tile_h = std::min(coverage_tile_pixels / tile_w, coverage_tile_rows);
   // acc is all zero between tiles: each tile re-zeroes exactly what it drew.
@@ -141,7 +151,8 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, std::size_t n, 
     std::uint8_t* channel = out + plane * c;
     const std::size_t q = class_end(head, p, c);
     bool tail = false;  // any box of class c beyond the head?
-    for (std::size_t i = head.head; i < n && !tail; ++i) tail = static_cast<std::int64_t>(classes[i]) == c;
+    for (std::size_t k = head.head; k < n && !tail; ++k)
+      tail = static_cast<std::int64_t>(classes[frame_box(order, k)]) == c;
     if (p == q && !tail) {
       zero_output(channel, plane);
       continue;
@@ -154,12 +165,14 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, std::size_t n, 
         const std::int64_t t1 = t0 + tile_h < height ? t0 + tile_h : height;
         for (std::int64_t r = 0; r < t1 - t0; ++r) extents[r].n = 0;
         auto draw = [&](const CoverageQuad& quad) {
-          draw_coverage_rows(quad, t0, t1, c0, c1, acc, w, t0, c0, op, extents);
+          Kernels::draw_rows(quad, t0, t1, c0, c1, acc, w, t0, c0, op, extents);
         };
         sweep.tile(t0, t1, draw);
         if (tail)
-          for (std::size_t i = head.head; i < n; ++i)
+          for (std::size_t k = head.head; k < n; ++k) {
+            const std::size_t i = frame_box(order, k);
             if (static_cast<std::int64_t>(classes[i]) == c) draw(setup_coverage_quad(coverage_box_at(boxes_n5, i), g));
+          }
         // Zero the tile (one memset when it spans whole rows), then store what the boxes drew.
         if (w == width)
           zero_output(channel + t0 * width, (t1 - t0) * width);
@@ -170,8 +183,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, std::size_t n, 
           const CoverageRowExtents& e = extents[r - t0];
           double* src = acc + (r - t0) * w - c0;
           // The intervals may overlap: store all of them, then re-zero acc.
-          for (int k = 0; k < e.n; ++k)
-            for (std::int64_t x = e.lo[k]; x < e.hi[k]; ++x) dst[x] = static_cast<std::uint8_t>(src[x] * 255.0 + 0.5);
+          for (int k = 0; k < e.n; ++k) Kernels::store_u8(dst, src, e.lo[k], e.hi[k]);
           for (int k = 0; k < e.n; ++k)
             for (std::int64_t x = e.lo[k]; x < e.hi[k]; ++x) src[x] = 0;
         }
@@ -179,6 +191,46 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, std::size_t n, 
     }
     p = q;
   }
+}
+
+/// One coverage frame: zeroes out (C x H x W) and draws boxes order[0..n) (or 0..n
+/// when order is null) combined by `combine`, with the backend's kernels (AVX2 for
+/// uint8 outputs on the avx2 and avx512 backends, else scalar; all bit-identical);
+/// the arguments are already checked.
+template <typename T, typename Class, typename Out>
+void render_coverage_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, const std::size_t* order,
+                           std::size_t n, const PlanGrid<T>& grid, int num_classes, Out* out,
+                           CoverageCombine combine) {
+  static_assert(
+      std::is_same<Out, float>::value || std::is_same<Out, double>::value || std::is_same<Out, std::uint8_t>::value,
+      "render_coverage writes float, double or uint8_t");
+  auto run = [&](auto kernels, auto op) {
+    using Kernels = decltype(kernels);
+    if constexpr (std::is_same<Out, std::uint8_t>::value)
+      render_coverage_u8<Kernels>(boxes_n5, classes, order, n, grid, num_classes, out, op);
+    else
+      render_coverage_direct<Kernels>(boxes_n5, classes, order, n, grid, num_classes, out, op);
+  };
+  auto with_op = [&](auto kernels) {
+    if (combine == CoverageCombine::max)
+      run(kernels, CombineMax{});
+    else
+      run(kernels, CombineSum{});
+  };
+#if PLANVIEW_X86_SIMD
+  // uint8 only: on float and double outputs the AVX2 kernels measured slower than the
+  // scalar ones on the paper scene (BENCHMARKS.md), so those keep the scalar kernels.
+  if (std::is_same<Out, std::uint8_t>::value && (backend == SimdBackend::avx2 || backend == SimdBackend::avx512))
+    return with_op(Avx2CoverageKernels{});
+#endif
+  (void)backend;
+  with_op(ScalarCoverageKernels{});
+}
+
+/// Throws std::invalid_argument unless combine is one of CoverageCombine's values.
+inline void check_coverage_combine(CoverageCombine combine) {
+  if (combine != CoverageCombine::sum && combine != CoverageCombine::max)
+    throw std::invalid_argument("combine: must be CoverageCombine::sum or CoverageCombine::max");
 }
 
 }  // namespace detail
@@ -207,18 +259,11 @@ void render_coverage(const T* boxes_n5, const Class* classes, std::size_t n, con
       std::is_same<Out, float>::value || std::is_same<Out, double>::value || std::is_same<Out, std::uint8_t>::value,
       "render_coverage writes float, double or uint8_t");
   check_render_args(boxes_n5, classes, n, grid, num_classes);
-  if (combine != CoverageCombine::sum && combine != CoverageCombine::max)
-    throw std::invalid_argument("combine: must be CoverageCombine::sum or CoverageCombine::max");
-  auto run = [&](auto op) {
-    if constexpr (std::is_same<Out, std::uint8_t>::value)
-      detail::render_coverage_u8(boxes_n5, classes, n, grid, num_classes, out, op);
-    else
-      detail::render_coverage_direct(boxes_n5, classes, n, grid, num_classes, out, op);
-  };
-  if (combine == CoverageCombine::max)
-    run(detail::CombineMax{});
-  else
-    run(detail::CombineSum{});
+  detail::check_coverage_combine(combine);
+  detail::render_coverage_frame(simd_backend(), boxes_n5, classes, static_cast<const std::size_t*>(nullptr), n, grid,
+                                num_classes, out, combine);
 }
 
 }  // namespace planview
+
+PLANVIEW_FP_EXACT_END

@@ -23,6 +23,8 @@
 #include "planview/detail/sincos.hpp"
 #include "planview/grid.hpp"
 
+PLANVIEW_FP_EXACT_BEGIN
+
 namespace planview {
 
 /// How the coverages of the boxes of one class combine in a pixel.
@@ -207,6 +209,37 @@ struct CombineMax {
   }
 };
 
+/// The scalar kernels of the coverage path, the reference that every SIMD kernel
+/// (kernels/coverage_avx2.hpp) matches bit for bit.
+struct ScalarCoverageKernels {
+  /// The exact coverage of the columns [from, to) of one row whose pieces are
+  /// p[0, np), combined into row[c] with op where it is > 0.
+  template <typename Acc, typename Op>
+  static void partial(const CoveragePiece* p, int np, std::int64_t from, std::int64_t to, Acc* row, Op op) {
+    for (std::int64_t c = from; c < to; ++c) {
+      const double right = double(c) + 1;
+      double a = 0;
+      for (int i = 0; i < np; ++i) {
+        // Exactly what mean_clamp01 gives outside [c0, c1), without its branches.
+        if (c >= p[i].c1)
+          a += p[i].h;
+        else if (c >= p[i].c0)
+          a += p[i].h * mean_clamp01(right - p[i].umin, right - p[i].umax);
+      }
+      if (a > 0) op(row[c], a < 1 ? a : 1.0);
+    }
+  }
+  /// dst[x] = round(255 * src[x]) for x in [lo, hi), src in [0, 1].
+  static void store_u8(std::uint8_t* dst, const double* src, std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t x = lo; x < hi; ++x) dst[x] = static_cast<std::uint8_t>(src[x] * 255.0 + 0.5);
+  }
+  /// draw_coverage_rows (below), the scalar reference.
+  template <typename Acc, typename Op>
+  static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
+                        std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
+                        std::int64_t c_origin, Op op, CoverageRowExtents* extents = nullptr);
+};
+
 /// Draws the exact coverage of quad q into the pixels (r, c) with r in [r_begin,
 /// r_end), c in [c_begin, c_end), combining with op; pixel (r, c) is
 /// base[(r - r_origin) * stride + (c - c_origin)]. Touches only pixels that the box
@@ -263,18 +296,7 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     Acc* row = base + (r - r_origin) * stride - c_origin;
     if (extents) extents[r - r_origin].add(cmin, cmax);
     auto partial = [&](std::int64_t from, std::int64_t to) {
-      for (std::int64_t c = from; c < to; ++c) {
-        const double right = double(c) + 1;
-        double a = 0;
-        for (int i = 0; i < np; ++i) {
-          // Exactly what mean_clamp01 gives outside [c0, c1), without its branches.
-          if (c >= p[i].c1)
-            a += p[i].h;
-          else if (c >= p[i].c0)
-            a += p[i].h * mean_clamp01(right - p[i].umin, right - p[i].umax);
-        }
-        if (a > 0) op(row[c], a < 1 ? a : 1.0);
-      }
+      if (from < to) ScalarCoverageKernels::partial(p, np, from, to, row, op);
     };
     const std::int64_t ib = std::min(std::max(full_begin, cmin), cmax);
     const std::int64_t ie = std::min(std::max(full_end, ib), cmax);
@@ -289,5 +311,15 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   }
 }
 
+template <typename Acc, typename Op>
+void ScalarCoverageKernels::draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end,
+                                      std::int64_t c_begin, std::int64_t c_end, Acc* base, std::int64_t stride,
+                                      std::int64_t r_origin, std::int64_t c_origin, Op op,
+                                      CoverageRowExtents* extents) {
+  draw_coverage_rows(q, r_begin, r_end, c_begin, c_end, base, stride, r_origin, c_origin, op, extents);
+}
+
 }  // namespace detail
 }  // namespace planview
+
+PLANVIEW_FP_EXACT_END

@@ -1,0 +1,123 @@
+// The SIMD coverage kernels (kernels/coverage_avx2.hpp) against the scalar ones
+// (coverage_box.hpp), bit for bit, on thousands of random scenes (raster_helpers.hpp:
+// slivers, sub-pixel boxes, boxes on pixel centres and grid edges, boxes larger than
+// the grid, axis-aligned and nearly aligned yaws): through render_coverage under every
+// supported backend (set_simd_backend), and the AVX2 kernels directly for float and
+// double outputs too (which the dispatcher leaves to the scalar kernels).
+#include <cstdint>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "planview/raster/coverage.hpp"
+#include "raster_helpers.hpp"
+
+using namespace pvtest;
+
+namespace {
+
+/// Restores the backend on scope exit.
+struct BackendGuard {
+  planview::SimdBackend saved = planview::simd_backend();
+  ~BackendGuard() { planview::set_simd_backend(saved); }
+};
+
+template <typename Out>
+bool same_bytes(const std::vector<Out>& a, const std::vector<Out>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Out)) == 0;
+}
+
+struct RandomScene {
+  planview::PlanGridd grid;
+  std::vector<double> flat;
+  std::vector<std::int32_t> classes;
+};
+
+RandomScene random_scene(std::mt19937_64& rng) {
+  RandomScene s{random_grid<double>(rng, 96), {}, {}};
+  const int n = int(rng() % 40);
+  for (int i = 0; i < n; ++i) {
+    const planview::Boxd b = random_box<double>(rng, s.grid);
+    s.flat.insert(s.flat.end(), {b.x, b.y, b.yaw, b.length, b.width});
+    s.classes.push_back(std::int32_t(rng() % 2));
+  }
+  return s;
+}
+
+template <typename Out>
+void check_backends_match_scalar(std::uint64_t seed, int scenes) {
+  BackendGuard guard;
+  std::mt19937_64 rng(seed);
+  int differing = 0;
+  for (int t = 0; t < scenes; ++t) {
+    const RandomScene s = random_scene(rng);
+    const auto combine = t % 2 ? planview::CoverageCombine::max : planview::CoverageCombine::sum;
+    const std::size_t size = static_cast<std::size_t>(2 * s.grid.num_pixels());
+    planview::set_simd_backend(planview::SimdBackend::scalar);
+    std::vector<Out> expected(size, Out(3));
+    planview::render_coverage(s.flat.data(), s.classes.data(), s.classes.size(), s.grid, 2, expected.data(), combine);
+    for (planview::SimdBackend b : planview::supported_simd_backends()) {
+      planview::set_simd_backend(b);
+      std::vector<Out> got(size, Out(5));
+      planview::render_coverage(s.flat.data(), s.classes.data(), s.classes.size(), s.grid, 2, got.data(), combine);
+      if (!same_bytes(got, expected)) {
+        ++differing;
+        UNSCOPED_INFO("scene " << t << " backend " << planview::simd_backend_name(b) << " " << describe(s.grid));
+      }
+    }
+  }
+  CHECK(differing == 0);
+}
+
+#if PLANVIEW_X86_SIMD
+/// The AVX2 kernels called directly (every output type), against the scalar kernels.
+template <typename Out>
+void check_avx2_kernels_match_scalar(std::uint64_t seed, int scenes) {
+  if (int(planview::best_simd_backend()) < int(planview::SimdBackend::avx2)) return;
+  std::mt19937_64 rng(seed);
+  int differing = 0;
+  for (int t = 0; t < scenes; ++t) {
+    const RandomScene s = random_scene(rng);
+    const std::size_t size = static_cast<std::size_t>(2 * s.grid.num_pixels());
+    std::vector<Out> expected(size, Out(3)), got(size, Out(5));
+    auto draw = [&](auto kernels, auto op, std::vector<Out>& out) {
+      using K = decltype(kernels);
+      if constexpr (std::is_same<Out, std::uint8_t>::value)
+        planview::detail::render_coverage_u8<K>(s.flat.data(), s.classes.data(), nullptr, s.classes.size(), s.grid,
+                                                2, out.data(), op);
+      else
+        planview::detail::render_coverage_direct<K>(s.flat.data(), s.classes.data(), nullptr, s.classes.size(),
+                                                    s.grid, 2, out.data(), op);
+    };
+    if (t % 2) {
+      draw(planview::detail::ScalarCoverageKernels{}, planview::detail::CombineMax{}, expected);
+      draw(planview::detail::Avx2CoverageKernels{}, planview::detail::CombineMax{}, got);
+    } else {
+      draw(planview::detail::ScalarCoverageKernels{}, planview::detail::CombineSum{}, expected);
+      draw(planview::detail::Avx2CoverageKernels{}, planview::detail::CombineSum{}, got);
+    }
+    if (!same_bytes(got, expected)) {
+      ++differing;
+      UNSCOPED_INFO("scene " << t << " " << describe(s.grid));
+    }
+  }
+  CHECK(differing == 0);
+}
+#endif
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("render_coverage: every SIMD backend writes the scalar kernels' bytes", "[coverage][simd]",
+                   std::uint8_t, float, double) {
+  check_backends_match_scalar<TestType>(777, 1500);
+}
+
+#if PLANVIEW_X86_SIMD
+TEMPLATE_TEST_CASE("coverage: the AVX2 kernels match the scalar kernels bit for bit", "[coverage][simd]",
+                   std::uint8_t, float, double) {
+  check_avx2_kernels_match_scalar<TestType>(991, 3000);
+}
+#endif
