@@ -104,7 +104,7 @@ void bind_diff(py::module_& m) {
       "The (N, 5) float64 gradient dL/d(x, y, yaw, length, width) of L = sum(grad_out * image).\n\n"
       "image is render(mode='coverage') for softness 0 (exact boundary integrals along the edges) or\n"
       "render_soft(softness) for softness > 0; grad_out has shape (num_classes, H, W). The gradient is that\n"
-      "of the unsaturated per-class sum of the boxes' values (exact where boxes of a class do not overlap).\n"
+      "of the saturated per-class sum min(1, S) of the boxes' values: pixels with S > 1 pass none.\n"
       "The GIL is released.");
 }
 

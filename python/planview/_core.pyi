@@ -572,5 +572,5 @@ def render_grad(
 
     image is render(mode='coverage') for softness 0 (exact boundary integrals along the edges) or
     render_soft(softness) for softness > 0; grad_out has shape (num_classes, H, W). The gradient is that
-    of the unsaturated per-class sum of the boxes' values (exact where boxes of a class do not overlap).
+    of the saturated per-class sum min(1, S) of the boxes' values: pixels with S > 1 pass none.
     The GIL is released."""

@@ -152,7 +152,7 @@ def render(
     edge lines (``planview._core.render_soft``). The backward, in C++ (``_core.render_grad``), gives
     dL/d(x, y, yaw, length, width): for softness 0 the exact boundary integrals along the edges
     (Reynolds transport), for tau > 0 the analytic derivative. Both are the gradients of the
-    unsaturated per-class sum, exact where boxes of one class do not overlap.
+    saturated per-class sum min(1, S): pixels where overlapping boxes of a class give S > 1 pass none.
     Only mode="coverage" is differentiable; other modes raise ValueError.
     """
     if mode != "coverage":

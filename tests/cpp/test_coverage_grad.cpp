@@ -92,3 +92,44 @@ TEST_CASE("render_grad and render_soft preconditions", "[coverage_grad]") {
   CHECK_THROWS_AS(planview::render_grad(boxes.data(), bad.data(), 2, grid, 2, G.data(), 0.0, grad.data()),
                   std::invalid_argument);
 }
+
+TEST_CASE("render_grad of overlapping boxes: saturated pixels pass no gradient", "[coverage_grad]") {
+  // Box 1 lies wholly inside box 0 (one class), more than a pixel from its edges, so every
+  // pixel it touches is wholly covered by box 0: the image is box 0's alone, so box 1's
+  // gradient is 0 and box 0's equals its gradient without box 1; box 2 crosses box 0, and
+  // its gradient matches central differences of the saturated render.
+  const std::vector<double> three = {1.13, 4.62, -0.61, 4.17, 3.41, 1.21, 4.55, 0.29, 0.93, 0.57,
+                                     0.37, 4.11, 0.43, 3.71, 1.93};
+  const std::vector<std::int64_t> one_class = {0, 0, 0};
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  std::vector<double> G(static_cast<std::size_t>(grid.num_pixels()));
+  for (double& v : G) v = normal(rng);
+  for (double softness : {0.0, 0.3}) {
+    std::vector<double> grad(15), alone(5);
+    planview::render_grad(three.data(), one_class.data(), 2, grid, 1, G.data(), softness, grad.data());
+    planview::render_grad(three.data(), one_class.data(), 1, grid, 1, G.data(), softness, alone.data());
+    if (softness == 0)
+      for (int k = 0; k < 5; ++k) {
+        CHECK(std::abs(grad[5 + k]) < 1e-12);
+        CHECK(grad[k] == Approx(alone[k]).margin(1e-12));
+      }
+    planview::render_grad(three.data(), one_class.data(), 3, grid, 1, G.data(), softness, grad.data());
+    auto loss3 = [&](const std::vector<double>& b) {
+      std::vector<double> img(G.size());
+      if (softness == 0)
+        planview::render_coverage(b.data(), one_class.data(), 3, grid, 1, img.data());
+      else
+        planview::render_soft(b.data(), one_class.data(), 3, grid, 1, softness, img.data());
+      double s = 0;
+      for (std::size_t i = 0; i < G.size(); ++i) s += G[i] * img[i];
+      return s;
+    };
+    for (int k = 0; k < 15; ++k) {
+      std::vector<double> up = three, down = three;
+      up[k] += 1e-6;
+      down[k] -= 1e-6;
+      CHECK(grad[k] == Approx((loss3(up) - loss3(down)) / 2e-6).margin(1e-5));
+    }
+  }
+}

@@ -69,6 +69,57 @@ def test_core_gradient_matches_central_differences(softness):
     np.testing.assert_allclose(grad, fd, rtol=1e-6, atol=1e-6)
 
 
+# Boxes of class 0 that overlap (0 and 1 cross, 2 lies wholly inside 1), away from pixel-edge
+# coincidences, so that the clamp min(1, sum) binds where they overlap.
+OVERLAPPING = np.array(
+    [
+        [0.37, 4.11, 0.43, 3.71, 1.93],
+        [1.13, 4.62, -0.61, 4.17, 3.41],
+        [1.21, 4.55, 0.29, 0.93, 0.57],
+        [-1.52, 2.07, 1.17, 1.33, 0.81],
+    ]
+)
+OVERLAPPING_CLASSES = np.array([0, 0, 0, 1])
+
+
+@pytest.mark.parametrize("softness", [0.0, 0.3])
+def test_clamped_gradient_of_overlapping_boxes_matches_central_differences(softness):
+    """L = sum G * min(1, S): pixels where S > 1 pass no gradient (central differences of the clamped
+    forward)."""
+    rng = np.random.default_rng(7)
+    G = rng.standard_normal((2, GRID.height, GRID.width))
+
+    def fwd(boxes):
+        if softness == 0:
+            return pv.render(boxes, OVERLAPPING_CLASSES, GRID, 2, dtype=np.float64, mode="coverage")
+        return _core.render_soft(boxes, OVERLAPPING_CLASSES, GRID, 2, softness, np.float64)
+
+    assert (fwd(OVERLAPPING) == 1.0).sum() > 3  # the clamp binds on some pixels
+    grad = _core.render_grad(OVERLAPPING, OVERLAPPING_CLASSES, GRID, 2, G, softness)
+    eps = 1e-6
+    fd = np.zeros_like(OVERLAPPING)
+    for i in range(OVERLAPPING.shape[0]):
+        for k in range(5):
+            e = np.zeros_like(OVERLAPPING)
+            e[i, k] = eps
+            fd[i, k] = ((G * fwd(OVERLAPPING + e)).sum() - (G * fwd(OVERLAPPING - e)).sum()) / (2 * eps)
+    np.testing.assert_allclose(grad, fd, rtol=1e-6, atol=1e-6)
+
+
+def test_a_box_inside_another_of_its_class_gets_no_gradient():
+    """Box 2 lies wholly inside box 1 (same class), more than a pixel from its edges: every pixel it
+    touches is covered by box 1 entirely, so the image does not depend on it, its gradient is 0, and
+    box 1's equals its gradient alone."""
+    rng = np.random.default_rng(8)
+    G = rng.standard_normal((1, GRID.height, GRID.width))
+    pair = OVERLAPPING[[1, 2]]
+    grad = _core.render_grad(pair, [0, 0], GRID, 1, G, 0.0)
+    np.testing.assert_allclose(grad[1], 0.0, atol=1e-12)
+    np.testing.assert_allclose(
+        grad[0], _core.render_grad(pair[:1], [0], GRID, 1, G, 0.0)[0], rtol=0, atol=1e-12
+    )
+
+
 def test_area_derivatives_exact():
     """With G = 1, L is the total covered area in pixels, l * w / (sx * sy): dL/dl = w / (sx sy),
     dL/dw = l / (sx sy), and moving or turning an interior box changes nothing."""
@@ -137,6 +188,17 @@ def test_torch_gradcheck(pvt, softness):
 
     boxes = torch.tensor(BOXES, dtype=torch.float64, requires_grad=True)
     classes = torch.tensor(CLASSES)
+    assert torch.autograd.gradcheck(
+        lambda b: pvt.render(b, classes, GRID, 2, softness=softness), (boxes,), eps=1e-6, atol=1e-5
+    )
+
+
+@pytest.mark.parametrize("softness", [0.0, 0.25])
+def test_torch_gradcheck_overlapping_boxes(pvt, softness):
+    import torch
+
+    boxes = torch.tensor(OVERLAPPING, dtype=torch.float64, requires_grad=True)
+    classes = torch.tensor(OVERLAPPING_CLASSES)
     assert torch.autograd.gradcheck(
         lambda b: pvt.render(b, classes, GRID, 2, softness=softness), (boxes,), eps=1e-6, atol=1e-5
     )

@@ -5,9 +5,10 @@
 // dL/d(box) = d/d(box) sum_{c,r,k} G[c, r, k] * value[c, r, k] per box (N x 5).
 //
 // softness = 0, exact coverage: value = the fraction of each pixel covered, as
-// render_coverage with CoverageCombine::sum. The gradient is that of the
-// *unsaturated* sum of the boxes' coverages (the min(1, .) clamp is ignored), which
-// is the exact gradient wherever boxes of one class do not overlap. By the Reynolds
+// render_coverage with CoverageCombine::sum, min(1, S) with S the per-class sum of
+// the boxes' coverages. Where S > 1 the value is saturated and passes no gradient:
+// when boxes of one class may overlap, S is rendered first and G is zeroed there
+// (at S == 1 exactly, a measure-zero set, the unsaturated side is taken). By the Reynolds
 // transport theorem (as in DiffVG) it is a boundary integral,
 //   dL/dq = 1 / (sx * sy) * sum_edges integral_edge g(X) (dX/dq . n) dl,
 // with g the piecewise-constant G of the pixel under X (0 outside the grid) and n
@@ -20,7 +21,7 @@
 // with d_k the signed distances of P to the four edge lines, positive inside (for
 // s, t the coordinates of P along the box's width and length axes, d = width/2 - s,
 // width/2 + s, length/2 - t, length/2 + t). Boxes of a class combine by saturating
-// sum min(1, sum v) (the gradient again ignores the clamp). Pixels whose centre lies
+// sum min(1, sum v) (the gradient is again zero where sum v > 1). Pixels whose centre lies
 // more than soft_cutoff * tau outside any edge line are skipped: their value is
 // below sigmoid(-16) < 1.2e-7. The gradient is the exact analytic one over the same
 // pixels.
@@ -35,6 +36,7 @@
 
 #include "planview/detail/config.hpp"
 #include "planview/grid.hpp"
+#include "planview/raster/coverage.hpp"
 #include "planview/raster/render.hpp"
 
 namespace planview {
@@ -61,9 +63,11 @@ struct GradFrame {
 };
 
 /// Integrals along the segment (X0, Y0) -> (X1, Y1) in metres of g and of g * tau,
-/// tau linear from tau0 to tau1 along it; g is channel `plane` (H x W) of the grid.
+/// tau linear from tau0 to tau1 along it; g is channel `plane` (H x W) of the grid,
+/// or its rows from row0 on when row0 > 0 (pixel (r, c) at plane[(r - row0) * W + c]).
 inline void edge_integrals(double X0, double Y0, double X1, double Y1, double tau0, double tau1, const double* plane,
-                           const PlanGrid<double>& grid, std::vector<double>& lambdas, double& i0, double& i1) {
+                           const PlanGrid<double>& grid, std::vector<double>& lambdas, double& i0, double& i1,
+                           std::int64_t row0 = 0) {
   i0 = i1 = 0;
   const double sx = grid.pixel_width(), sy = grid.pixel_height();
   const double W = double(grid.width), H = double(grid.height);
@@ -112,7 +116,7 @@ inline void edge_integrals(double X0, double Y0, double X1, double Y1, double ta
         std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(std::floor(u0 + m * du)), 0), grid.width - 1);
     const std::int64_t r =
         std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(std::floor(v0 + m * dv)), 0), grid.height - 1);
-    const double g = plane[r * grid.width + c];
+    const double g = plane[(r - row0) * grid.width + c];
     if (g == 0) continue;
     const double piece = (b - a) * len * g;
     i0 += piece;
@@ -145,11 +149,14 @@ inline SoftWindow soft_window(const GradFrame& f, double tau, const PlanGrid<dou
   return w;
 }
 
-/// Calls fn(r, c, s, t) for every pixel of the soft window of box f within the
-/// cutoff of all four edge lines; s, t are the pixel centre's box coordinates.
+/// for_soft_pixels restricted to the pixels of window `clip`.
 template <typename F>
-void for_soft_pixels(const GradFrame& f, double tau, const PlanGrid<double>& grid, F&& fn) {
-  const SoftWindow w = soft_window(f, tau, grid);
+void for_soft_pixels_within(const GradFrame& f, double tau, const PlanGrid<double>& grid, SoftWindow clip, F&& fn) {
+  SoftWindow w = soft_window(f, tau, grid);
+  w.r0 = std::max(w.r0, clip.r0);
+  w.r1 = std::min(w.r1, clip.r1);
+  w.c0 = std::max(w.c0, clip.c0);
+  w.c1 = std::min(w.c1, clip.c1);
   const double sx = grid.pixel_width(), sy = grid.pixel_height(), cut = soft_cutoff * tau;
   for (std::int64_t r = w.r0; r < w.r1; ++r) {
     const double dy = grid.y1 - (double(r) + 0.5) * sy - f.y;
@@ -160,6 +167,13 @@ void for_soft_pixels(const GradFrame& f, double tau, const PlanGrid<double>& gri
       fn(r, c, s, t);
     }
   }
+}
+
+/// Calls fn(r, c, s, t) for every pixel of the soft window of box f within the
+/// cutoff of all four edge lines; s, t are the pixel centre's box coordinates.
+template <typename F>
+void for_soft_pixels(const GradFrame& f, double tau, const PlanGrid<double>& grid, F&& fn) {
+  for_soft_pixels_within(f, tau, grid, soft_window(f, tau, grid), fn);
 }
 
 }  // namespace detail
@@ -189,9 +203,117 @@ void render_soft(const T* boxes_n5, const Class* classes, std::size_t n, const P
   }
 }
 
+namespace detail {
+
+/// dst += a: the unsaturated sum S of the coverages (for the gradient's mask).
+struct CombinePlainSum {
+  template <typename Acc>
+  void operator()(Acc& dst, double a) const {
+    dst = Acc(dst + Acc(a));
+  }
+  template <typename Acc>
+  void fill(Acc* __restrict dst, std::int64_t n, double a) const {
+    const Acc v = Acc(a);
+    for (std::int64_t i = 0; i < n; ++i) dst[i] += v;
+  }
+};
+
+/// Whether boxes a and b, each grown by `margin` metres on every side, overlap: their
+/// bounding discs meet and no edge direction separates them.
+inline bool grown_boxes_overlap(const GradFrame& a, const GradFrame& b, double margin) {
+  const double awa = a.hw + margin, ala = a.hl + margin, awb = b.hw + margin, alb = b.hl + margin;
+  const double dx = b.x - a.x, dy = b.y - a.y, r = std::hypot(awa, ala) + std::hypot(awb, alb);
+  if (dx * dx + dy * dy >= r * r) return false;
+  // Width axis (cos, sin), length axis (-sin, cos) of each box.
+  const double axes[4][2] = {{a.cs, a.sn}, {-a.sn, a.cs}, {b.cs, b.sn}, {-b.sn, b.cs}};
+  for (const auto& n : axes) {
+    const double ra = awa * std::abs(a.cs * n[0] + a.sn * n[1]) + ala * std::abs(-a.sn * n[0] + a.cs * n[1]);
+    const double rb = awb * std::abs(b.cs * n[0] + b.sn * n[1]) + alb * std::abs(-b.sn * n[0] + b.cs * n[1]);
+    if (std::abs(dx * n[0] + dy * n[1]) > ra + rb) return false;
+  }
+  return true;
+}
+
+/// Marks (flag[i] = 1) the boxes that, grown by `margin` metres, overlap another box
+/// of their class grown likewise; returns whether any is marked. Above 512 boxes
+/// every box is marked without looking.
+template <typename T, typename Class>
+bool mark_overlapping_boxes(const T* boxes_n5, const Class* classes, std::size_t n, double margin,
+                            std::vector<char>& flag) {
+  flag.assign(n, n > 512 ? 1 : 0);
+  if (n > 512) return true;
+  std::vector<GradFrame> frames;
+  frames.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) frames.emplace_back(boxes_n5 + 5 * i);
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      if (classes[j] == classes[i] && grown_boxes_overlap(frames[i], frames[j], margin))
+        flag[i] = flag[j] = any = true;
+  return any;
+}
+
+/// The pixels box f's gradient reads (its soft window, or its outline's for tau = 0),
+/// grown by two pixels and clamped to the grid.
+inline SoftWindow gradient_window(const GradFrame& f, double tau, const PlanGrid<double>& grid) {
+  SoftWindow w = soft_window(f, tau, grid);
+  w.r0 = std::max<std::int64_t>(w.r0 - 2, 0);
+  w.c0 = std::max<std::int64_t>(w.c0 - 2, 0);
+  w.r1 = std::min<std::int64_t>(w.r1 + 2, grid.height);
+  w.c1 = std::min<std::int64_t>(w.c1 + 2, grid.width);
+  return w;
+}
+
+/// G of box i's channel with the saturated pixels zeroed, within box i's gradient
+/// window w: local[(r - w.r0) * W + c] = G where the unsaturated sum S of the marked
+/// boxes of its class is <= 1, else 0 (other columns of local are not written; box i
+/// reads none). With the margin of mark_overlapping_boxes (a pixel diagonal beyond
+/// the soft cutoff, on each box), every box that reaches a pixel box i reads is marked too, so S
+/// there is the whole sum; an unmarked box shares no pixel with another box of its
+/// class, and its S never exceeds 1.
+template <typename T, typename Class>
+void mask_saturated(const T* boxes_n5, const Class* classes, std::size_t n, std::size_t i, const CoverageGrid& cg,
+                    const PlanGrid<double>& g, double tau, const std::vector<char>& flag,
+                    const std::vector<SoftWindow>& windows, const double* G, std::vector<double>& sum,
+                    std::vector<double>& local) {
+  const SoftWindow w = windows[i];
+  const std::int64_t ww = w.c1 - w.c0;
+  if (w.r1 <= w.r0 || ww <= 0) return;
+  sum.assign(static_cast<std::size_t>((w.r1 - w.r0) * ww), 0.0);
+  for (std::size_t j = 0; j < n; ++j) {
+    if (!flag[j] || classes[j] != classes[i]) continue;
+    const SoftWindow& v = windows[j];  // contains every pixel box j reaches
+    if (v.r1 <= w.r0 || v.r0 >= w.r1 || v.c1 <= w.c0 || v.c0 >= w.c1) continue;
+    if (tau == 0) {
+      const CoverageQuad q = setup_coverage_quad(coverage_box_at(boxes_n5, j), cg);
+      if (!q.empty()) draw_coverage_rows(q, w.r0, w.r1, w.c0, w.c1, sum.data(), ww, w.r0, w.c0, CombinePlainSum{});
+    } else {
+      const GradFrame f(boxes_n5 + 5 * j);
+      const double inv = 1 / tau;
+      for_soft_pixels_within(f, tau, g, w, [&](std::int64_t r, std::int64_t c, double s, double t) {
+        sum[static_cast<std::size_t>((r - w.r0) * ww + (c - w.c0))] += sigmoid((f.hw - s) * inv) *
+                                                                         sigmoid((f.hw + s) * inv) *
+                                                                         sigmoid((f.hl - t) * inv) *
+                                                                         sigmoid((f.hl + t) * inv);
+      });
+    }
+  }
+  const std::int64_t plane = g.num_pixels(), base = std::int64_t(classes[i]) * plane;
+  if (local.size() < static_cast<std::size_t>((w.r1 - w.r0) * g.width))
+    local.resize(static_cast<std::size_t>((w.r1 - w.r0) * g.width));
+  for (std::int64_t r = w.r0; r < w.r1; ++r)
+    for (std::int64_t c = w.c0; c < w.c1; ++c)
+      local[static_cast<std::size_t>((r - w.r0) * g.width + c)] =
+          sum[static_cast<std::size_t>((r - w.r0) * ww + (c - w.c0))] > 1 ? 0.0 : G[base + r * g.width + c];
+}
+
+}  // namespace detail
+
 /// The gradient (N x 5, rows dL/d(x, y, yaw, length, width)) of L = sum G * value,
 /// value the exact coverage (softness 0) or the soft render (softness > 0); G is
-/// C x H x W. See the file comment: the saturation of the per-class sum is ignored.
+/// C x H x W. Pixels where the class's unsaturated sum exceeds 1 pass no gradient
+/// (see the file comment); finding them costs, for each box that may overlap another
+/// of its class, a render of those boxes around it.
 template <typename T, typename Class>
 void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid, int num_classes,
                  const double* grad_out, double softness, double* grad_boxes) {
@@ -200,9 +322,28 @@ void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const P
   const PlanGrid<double> g(grid.height, grid.width, double(grid.x0), double(grid.x1), double(grid.y0), double(grid.y1));
   const std::int64_t plane = g.num_pixels();
   std::vector<double> lambdas;
+  // Saturated pixels (S > 1) pass no gradient: a box that may share pixels with
+  // another of its class reads a masked copy of G around itself.
+  std::vector<char> overlapping;
+  std::vector<detail::SoftWindow> windows;
+  std::vector<double> sum, local;
+  const detail::CoverageGrid cg(grid);
+  const double margin = soft_cutoff * softness * std::sqrt(2.0) + std::hypot(g.pixel_width(), g.pixel_height());
+  const bool any_overlap = detail::mark_overlapping_boxes(boxes_n5, classes, n, margin, overlapping);
+  if (any_overlap) {
+    windows.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      if (overlapping[i]) windows[i] = detail::gradient_window(detail::GradFrame(boxes_n5 + 5 * i), softness, g);
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const detail::GradFrame f(boxes_n5 + 5 * i);
     const double* G = grad_out + std::int64_t(classes[i]) * plane;
+    std::int64_t row0 = 0;  // G holds rows from row0 on
+    if (any_overlap && overlapping[i]) {
+      detail::mask_saturated(boxes_n5, classes, n, i, cg, g, softness, overlapping, windows, grad_out, sum, local);
+      G = local.data();
+      row0 = windows[i].r0;
+    }
     double* out = grad_boxes + 5 * i;
     for (int k = 0; k < 5; ++k) out[k] = 0;
     if (softness == 0) {
@@ -217,7 +358,7 @@ void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const P
       for (int e = 0; e < 4; ++e) {
         const bool side = e == 1 || e == 3;  // the tangential coordinate: t on the sides, s on front and rear
         detail::edge_integrals(f.px(s0[e], t0[e]), f.py(s0[e], t0[e]), f.px(s1[e], t1[e]), f.py(s1[e], t1[e]),
-                               side ? t0[e] : s0[e], side ? t1[e] : s1[e], G, g, lambdas, I0[e], I1[e]);
+                               side ? t0[e] : s0[e], side ? t1[e] : s1[e], G, g, lambdas, I0[e], I1[e], row0);
       }
       const double inv_area = 1 / (g.pixel_width() * g.pixel_height());
       for (int e = 0; e < 4; ++e) {
@@ -232,7 +373,7 @@ void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const P
       const double inv = 1 / softness;
       double ds_x = 0, dt_x = 0, dyaw = 0, dhw = 0, dhl = 0;  // dL/ds and dL/dt summed, and the rest
       detail::for_soft_pixels(f, softness, g, [&](std::int64_t r, std::int64_t c, double s, double t) {
-        const double Gp = G[r * g.width + c];
+        const double Gp = G[(r - row0) * g.width + c];
         if (Gp == 0) return;
         const double zr = (f.hw - s) * inv, zl = (f.hw + s) * inv, zf = (f.hl - t) * inv, zb = (f.hl + t) * inv;
         const double v = detail::sigmoid(zr) * detail::sigmoid(zl) * detail::sigmoid(zf) * detail::sigmoid(zb);
