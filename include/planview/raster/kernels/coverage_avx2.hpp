@@ -1,10 +1,12 @@
-// AVX2 kernels of the coverage path: the partial pixels of a row four columns at a
-// time, and the uint8 conversion eight pixels at a time. They evaluate
-// ScalarCoverageKernels' formulas (coverage_box.hpp) lane by lane with the same
-// operations in the same order (no FMA; min/max with the scalar ternaries' NaN
-// behaviour), so the output is bit-identical to the scalar kernels'. Compiled with
-// target attributes, never with -mavx2 for the whole translation unit; coverage.hpp
-// calls them only on CPUs that have AVX2.
+// AVX2 kernels of the coverage path: a box's rows with its four edges in the four
+// lanes (coverage_box.hpp's draw_coverage_rows, without branching on which edges a
+// row meets), and the uint8 conversion eight pixels at a time. They evaluate the
+// scalar kernels' formulas (ScalarCoverageKernels) lane by lane with the same
+// operations in the same order (no FMA; min/max where the scalar code has the
+// equivalent ternaries), so the output is bit-identical. Compiled with target
+// attributes, never with -mavx2 for the whole translation unit; coverage.hpp calls
+// them only on CPUs that have AVX2, and for uint8 outputs only (on float outputs
+// they measured slower than the scalar kernels, BENCHMARKS.md).
 #pragma once
 
 #include "planview/detail/config.hpp"
@@ -14,6 +16,7 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <type_traits>
 
@@ -25,81 +28,32 @@ namespace planview {
 namespace detail {
 namespace avx2 {
 
-/// The exact coverage of columns [from, to) of one row with pieces p[0, np),
-/// combined into row with op where it is > 0 (columns [from, limit) of the row are
-/// this call's to read and rewrite): ScalarCoverageKernels::partial, four
-/// columns per step. mean_clamp01's five branches are all evaluated and blended,
-/// with one division: (a - 0.5) / (a - b) is computed as (2 (a - 0.5)) / (2 (a - b)),
-/// the same correctly rounded quotient (scaling by 2 is exact). Columns whose piece
-/// adds nothing add +0.0, which changes no value > 0 (only pixels with a > 0 are written).
-template <typename Acc, typename Op>
-PLANVIEW_TARGET("avx2")
-PLANVIEW_ALWAYS_INLINE void coverage_partial(const CoveragePiece* p, int np, std::int64_t from, std::int64_t to,
-                                             std::int64_t limit, Acc* row, Op) {
-  static_assert(std::is_same<Acc, float>::value || std::is_same<Acc, double>::value, "float or double rows");
-  constexpr bool sum = std::is_same<Op, CombineSum>::value;
-  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0), half = _mm256_set1_pd(0.5);
-  const __m256d two = _mm256_set1_pd(2.0), lanes = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
-  const __m256d end = _mm256_set1_pd(double(to));
-  for (std::int64_t c = from; c < to; c += 4) {
-    const __m256d cv = _mm256_add_pd(_mm256_set1_pd(double(c)), lanes);  // exact: integers < 2^53
-    const __m256d right = _mm256_add_pd(cv, one);
-    __m256d a = zero;
-    for (int i = 0; i < np; ++i) {
-      const __m256d ua = _mm256_sub_pd(right, _mm256_set1_pd(p[i].umin));  // mean_clamp01's a
-      const __m256d ub = _mm256_sub_pd(right, _mm256_set1_pd(p[i].umax));  // and b
-      const __m256d b_nonneg = _mm256_cmp_pd(ub, zero, _CMP_GE_OQ);
-      const __m256d a_le1 = _mm256_cmp_pd(ua, one, _CMP_LE_OQ);
-      const __m256d r = _mm256_sub_pd(one, ub);
-      // Numerators over 2 (a - b): r^2 (b >= 0, a > 1), a^2 (b < 0, a <= 1), 2 (a - 0.5) (b < 0, a > 1).
-      const __m256d num_neg =
-          _mm256_blendv_pd(_mm256_mul_pd(_mm256_sub_pd(ua, half), two), _mm256_mul_pd(ua, ua), a_le1);
-      const __m256d num = _mm256_blendv_pd(num_neg, _mm256_mul_pd(r, r), b_nonneg);
-      const __m256d q = _mm256_div_pd(num, _mm256_mul_pd(two, _mm256_sub_pd(ua, ub)));
-      const __m256d m_nonneg =
-          _mm256_blendv_pd(_mm256_sub_pd(one, q), _mm256_mul_pd(half, _mm256_add_pd(ua, ub)), a_le1);
-      __m256d m = _mm256_blendv_pd(q, m_nonneg, b_nonneg);
-      m = _mm256_blendv_pd(m, one, _mm256_cmp_pd(ub, one, _CMP_GE_OQ));
-      m = _mm256_blendv_pd(m, zero, _mm256_cmp_pd(ua, zero, _CMP_LE_OQ));
-      const __m256d h = _mm256_set1_pd(p[i].h);
-      __m256d t = _mm256_mul_pd(h, m);
-      t = _mm256_blendv_pd(t, h, _mm256_cmp_pd(cv, _mm256_set1_pd(double(p[i].c1)), _CMP_GE_OQ));
-      t = _mm256_blendv_pd(t, zero, _mm256_cmp_pd(cv, _mm256_set1_pd(double(p[i].c0)), _CMP_LT_OQ));
-      a = _mm256_add_pd(a, t);
-    }
-    const __m256d write = _mm256_and_pd(_mm256_cmp_pd(cv, end, _CMP_LT_OQ), _mm256_cmp_pd(a, zero, _CMP_GT_OQ));
-    if (_mm256_movemask_pd(write) == 0) continue;
-    const __m256d v = _mm256_min_pd(a, one);  // a < 1 ? a : 1
-    const __m256i mask = _mm256_castpd_si256(write);
-    // Within the row's own columns, plain loads and stores that write the other lanes
-    // back unchanged: masked stores would stall the loads that follow (no store forwarding).
-    const bool inside = c + 4 <= limit;
-    if constexpr (std::is_same<Acc, double>::value) {
-      const __m256d old = inside ? _mm256_loadu_pd(row + c) : _mm256_maskload_pd(row + c, mask);
-      // sum: s < 1 ? s : 1 with s = old + v; max: v > old ? v : old.
-      const __m256d res = sum ? _mm256_min_pd(_mm256_add_pd(old, v), one) : _mm256_max_pd(v, old);
-      if (inside)
-        _mm256_storeu_pd(row + c, _mm256_blendv_pd(old, res, write));
-      else
-        _mm256_maskstore_pd(row + c, mask, res);
-    } else {
-      const __m128i mask32 =
-          _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(mask, _mm256_set_epi32(7, 5, 3, 1, 6, 4, 2, 0)));
-      const __m128 vf = _mm256_cvtpd_ps(v);  // Acc(a), round to nearest
-      const __m128 old = inside ? _mm_loadu_ps(row + c) : _mm_maskload_ps(row + c, mask32);
-      const __m128 res = sum ? _mm_min_ps(_mm_add_ps(old, vf), _mm_set1_ps(1.0f)) : _mm_max_ps(vf, old);
-      if (inside)
-        _mm_storeu_ps(row + c, _mm_blendv_ps(old, res, _mm_castsi128_ps(mask32)));
-      else
-        _mm_maskstore_ps(row + c, mask32, res);
-    }
-  }
+/// The sum ((t0 + t1) + t2) + t3 of the lanes, in lane order.
+PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE double sum_in_order(__m256d t) {
+  const __m128d lo = _mm256_castpd256_pd128(t), hi = _mm256_extractf128_pd(t, 1);
+  __m128d s = _mm_add_sd(lo, _mm_unpackhi_pd(lo, lo));
+  s = _mm_add_sd(s, hi);
+  return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(hi, hi)));
+}
+/// The smallest and the largest lane.
+PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE double lane_min(__m256d v) {
+  const __m128d m = _mm_min_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
+  return _mm_cvtsd_f64(_mm_min_sd(m, _mm_unpackhi_pd(m, m)));
+}
+PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE double lane_max(__m256d v) {
+  const __m128d m = _mm_max_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
+  return _mm_cvtsd_f64(_mm_max_sd(m, _mm_unpackhi_pd(m, m)));
 }
 
 /// ScalarCoverageKernels::draw_rows (draw_coverage_rows) with the four edges in the
-/// four lanes: each row's pieces are clipped lane by lane with the scalar code's
-/// operations (max/min for its ternaries), the pieces that exist are compacted in
-/// edge order, and the partial pixels go through coverage_partial.
+/// four lanes, without branching on which pieces a row has: each row's pieces are
+/// clipped lane by lane with the scalar code's operations (max/min for its
+/// ternaries); an edge that misses the row becomes a piece of height +0 with
+/// c0 = c1 = +inf, which adds +0 to every column (no value > 0 changes, and only
+/// values > 0 are written), so the sums run over the same terms in the same order.
+/// A partial pixel evaluates mean_clamp01 for the four pieces at once (all branches,
+/// one division: (a - 0.5) / (a - b) as (2 (a - 0.5)) / (2 (a - b)), the same
+/// correctly rounded quotient) and sums them in edge order.
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2")
 void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
@@ -113,66 +67,72 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   const __m256d vk = _mm256_loadu_pd(q.v), uk = _mm256_loadu_pd(q.u), slope = _mm256_loadu_pd(q.slope);
   const __m256d vn = _mm256_permute4x64_pd(vk, 0x39), un = _mm256_permute4x64_pd(uk, 0x39);  // lanes 1, 2, 3, 0
   const __m256d down = _mm256_cmp_pd(vn, vk, _CMP_GT_OQ);
-  const int sloped = _mm256_movemask_pd(_mm256_cmp_pd(vk, vn, _CMP_NEQ_UQ));  // vk != vn
+  const __m256d sloped = _mm256_cmp_pd(vk, vn, _CMP_NEQ_UQ);  // vk != vn
   const __m256d v_lo = _mm256_blendv_pd(vn, vk, down), v_hi = _mm256_blendv_pd(vk, vn, down);
   const __m256d u_at_lo = _mm256_blendv_pd(un, uk, down), u_at_hi = _mm256_blendv_pd(uk, un, down);
-  const __m256d cb = _mm256_set1_pd(double(c_begin)), ce = _mm256_set1_pd(double(c_end));
-  const int down_bits = _mm256_movemask_pd(down);
+  const double cbd = double(c_begin), ced = double(c_end);
+  const __m256d cb = _mm256_set1_pd(cbd), ce = _mm256_set1_pd(ced);
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0), half = _mm256_set1_pd(0.5);
+  const __m256d two = _mm256_set1_pd(2.0), inf = _mm256_set1_pd(HUGE_VAL), ninf = _mm256_set1_pd(-HUGE_VAL);
   for (std::int64_t r = r_begin; r < r_end; ++r) {
-    const __m256d top = _mm256_set1_pd(double(r)), bottom = _mm256_add_pd(top, _mm256_set1_pd(1.0));
+    const __m256d top = _mm256_set1_pd(double(r)), bottom = _mm256_add_pd(top, one);
     const __m256d lo = _mm256_max_pd(v_lo, top);     // v_lo > top ? v_lo : top
     const __m256d hi = _mm256_min_pd(v_hi, bottom);  // v_hi < bottom ? v_hi : bottom
-    const int valid = sloped & _mm256_movemask_pd(_mm256_cmp_pd(hi, lo, _CMP_GT_OQ));
-    if (valid == 0) continue;
+    const __m256d valid = _mm256_and_pd(sloped, _mm256_cmp_pd(hi, lo, _CMP_GT_OQ));
+    if (_mm256_movemask_pd(valid) == 0) continue;
     const __m256d u_lo = _mm256_blendv_pd(_mm256_add_pd(uk, _mm256_mul_pd(_mm256_sub_pd(lo, vk), slope)), u_at_lo,
                                           _mm256_cmp_pd(lo, v_lo, _CMP_EQ_OQ));
     const __m256d u_hi = _mm256_blendv_pd(_mm256_add_pd(uk, _mm256_mul_pd(_mm256_sub_pd(hi, vk), slope)), u_at_hi,
                                           _mm256_cmp_pd(hi, v_hi, _CMP_EQ_OQ));
-    const __m256d h = _mm256_blendv_pd(_mm256_sub_pd(lo, hi), _mm256_sub_pd(hi, lo), down);
+    const __m256d h = _mm256_and_pd(_mm256_blendv_pd(_mm256_sub_pd(lo, hi), _mm256_sub_pd(hi, lo), down), valid);
     const __m256d umin = _mm256_min_pd(u_lo, u_hi);  // u_lo < u_hi ? u_lo : u_hi
     const __m256d umax = _mm256_max_pd(u_hi, u_lo);  // u_lo < u_hi ? u_hi : u_lo
     const __m256d lo_u = _mm256_blendv_pd(cb, _mm256_min_pd(umin, ce), _mm256_cmp_pd(umin, cb, _CMP_GT_OQ));
     const __m256d hi_u = _mm256_blendv_pd(cb, _mm256_min_pd(umax, ce), _mm256_cmp_pd(umax, cb, _CMP_GT_OQ));
-    const __m256d c0 = _mm256_round_pd(lo_u, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);     // >= 0: floor
-    const __m256d c1 = _mm256_round_pd(hi_u, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);  // ceil
-    alignas(32) double hs[4], mins[4], maxs[4], c0s[4], c1s[4];
-    _mm256_store_pd(hs, h);
-    _mm256_store_pd(mins, umin);
-    _mm256_store_pd(maxs, umax);
-    _mm256_store_pd(c0s, c0);
-    _mm256_store_pd(c1s, c1);
-    CoveragePiece p[4];
-    int np = 0;
-    double height = 0;
-    std::int64_t cmin = c_end, cmax = c_begin, full_begin = c_begin, full_end = c_end;
-    for (int k = 0; k < 4; ++k) {
-      if (!((valid >> k) & 1)) continue;
-      CoveragePiece& piece = p[np++];
-      piece.h = hs[k];
-      piece.umin = mins[k];
-      piece.umax = maxs[k];
-      piece.c0 = static_cast<std::int64_t>(c0s[k]);
-      piece.c1 = static_cast<std::int64_t>(c1s[k]);
-      cmin = std::min(cmin, piece.c0);
-      cmax = std::max(cmax, piece.c1);
-      if ((down_bits >> k) & 1) {
-        height += piece.h;
-        full_begin = std::max(full_begin, piece.c1);
-      } else {
-        full_end = std::min(full_end, piece.c0);
-      }
-    }
+    const __m256d c0r = _mm256_round_pd(lo_u, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);     // >= 0: floor
+    const __m256d c1r = _mm256_round_pd(hi_u, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);  // ceil
+    const __m256d c0 = _mm256_blendv_pd(inf, c0r, valid), c1 = _mm256_blendv_pd(inf, c1r, valid);
+    const __m256d valid_down = _mm256_and_pd(valid, down), valid_up = _mm256_andnot_pd(down, valid);
+    const std::int64_t cmin = std::int64_t(std::min(ced, lane_min(c0)));
+    const std::int64_t cmax = std::int64_t(std::max(cbd, lane_max(_mm256_blendv_pd(ninf, c1r, valid))));
     if (cmin >= cmax) continue;
+    const std::int64_t full_begin = std::int64_t(std::max(cbd, lane_max(_mm256_blendv_pd(ninf, c1r, valid_down))));
+    const std::int64_t full_end = std::int64_t(std::min(ced, lane_min(_mm256_blendv_pd(inf, c0r, valid_up))));
+    const double height = sum_in_order(_mm256_and_pd(h, valid_down));  // (0 + h) for each left piece, in order
     Acc* row = base + (r - r_origin) * stride - c_origin;
     if (extents) extents[r - r_origin].add(cmin, cmax);
+    auto partial = [&](std::int64_t from, std::int64_t to) {
+      for (std::int64_t c = from; c < to; ++c) {
+        const __m256d cv = _mm256_set1_pd(double(c)), right = _mm256_set1_pd(double(c) + 1);
+        const __m256d ua = _mm256_sub_pd(right, umin), ub = _mm256_sub_pd(right, umax);  // mean_clamp01's a, b
+        const __m256d b_nonneg = _mm256_cmp_pd(ub, zero, _CMP_GE_OQ);
+        const __m256d a_le1 = _mm256_cmp_pd(ua, one, _CMP_LE_OQ);
+        const __m256d rr = _mm256_sub_pd(one, ub);
+        // Numerators over 2 (a - b): r^2 (b >= 0, a > 1), a^2 (b < 0, a <= 1), 2 (a - 0.5) (b < 0, a > 1).
+        const __m256d num_neg =
+            _mm256_blendv_pd(_mm256_mul_pd(_mm256_sub_pd(ua, half), two), _mm256_mul_pd(ua, ua), a_le1);
+        const __m256d num = _mm256_blendv_pd(num_neg, _mm256_mul_pd(rr, rr), b_nonneg);
+        const __m256d qt = _mm256_div_pd(num, _mm256_mul_pd(two, _mm256_sub_pd(ua, ub)));
+        const __m256d m_nonneg =
+            _mm256_blendv_pd(_mm256_sub_pd(one, qt), _mm256_mul_pd(half, _mm256_add_pd(ua, ub)), a_le1);
+        __m256d m = _mm256_blendv_pd(qt, m_nonneg, b_nonneg);
+        m = _mm256_blendv_pd(m, one, _mm256_cmp_pd(ub, one, _CMP_GE_OQ));
+        m = _mm256_blendv_pd(m, zero, _mm256_cmp_pd(ua, zero, _CMP_LE_OQ));
+        __m256d t = _mm256_mul_pd(h, m);
+        t = _mm256_blendv_pd(t, h, _mm256_cmp_pd(cv, c1, _CMP_GE_OQ));
+        t = _mm256_blendv_pd(t, zero, _mm256_cmp_pd(cv, c0, _CMP_LT_OQ));
+        const double a = sum_in_order(t);
+        if (a > 0) op(row[c], a < 1 ? a : 1.0);
+      }
+    };
     const std::int64_t ib = std::min(std::max(full_begin, cmin), cmax);
     const std::int64_t ie = std::min(std::max(full_end, ib), cmax);
     if (ie > ib) {
-      if (cmin < ib) coverage_partial<Acc, Op>(p, np, cmin, ib, c_end, row, op);
+      partial(cmin, ib);
       op.fill(row + ib, ie - ib, height < 1 ? height : 1.0);
-      if (ie < cmax) coverage_partial<Acc, Op>(p, np, ie, cmax, c_end, row, op);
+      partial(ie, cmax);
     } else {
-      coverage_partial<Acc, Op>(p, np, cmin, cmax, c_end, row, op);
+      partial(cmin, cmax);
     }
   }
 }
