@@ -28,6 +28,8 @@ from pathlib import Path
 import numpy as np
 import planview as pv
 
+DEFAULT_BACKEND = pv.simd_backend()  # before any set_simd_backend below
+
 HERE = Path(__file__).resolve().parent
 
 
@@ -101,14 +103,17 @@ def make_methods(boxes, classes, grid, num_classes, dtype, peers=True, coverage=
         methods = {k: v for k, v in methods.items() if k.startswith("floor")}
 
         def binary(dtype=dtype):
+            pv.set_simd_backend(DEFAULT_BACKEND)
             pv.render(boxes, classes, grid, num_classes, out=out)
 
-        methods["planview binary (same dtype)"] = binary
+        methods[f"planview binary (same dtype, {DEFAULT_BACKEND})"] = binary
+        for backend in pv.simd_backends():
 
-        def run_cov():  # the coverage kernel is scalar for now: one row, not one per backend
-            pv.render(boxes, classes, grid, num_classes, out=out, mode="coverage")
+            def run_cov(backend=backend):
+                pv.set_simd_backend(backend)
+                pv.render(boxes, classes, grid, num_classes, out=out, mode="coverage")
 
-        methods["planview coverage"] = run_cov
+            methods[f"planview coverage ({backend})"] = run_cov
         try:
             import cv2
 
