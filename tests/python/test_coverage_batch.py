@@ -143,3 +143,13 @@ def test_bad_inputs_leave_out_untouched():
         pv.render_batch(
             boxes[:1], [0], [0], 2, grid, 1, out=np.zeros((2, 1, *GRID_ARGS[0]), bool), mode="coverage"
         )
+
+
+def test_ego_heading_turns_every_frame_like_render():
+    rng = np.random.default_rng(9)
+    grid = pv.PlanGrid(*GRID_ARGS, ego_heading=0.7)
+    boxes, classes, frames = random_batch(rng, 60, 4)
+    got = pv.render_batch(boxes, classes, frames, 4, grid, 3, mode="coverage", dtype=np.float64)
+    np.testing.assert_array_equal(got, per_frame(boxes, classes, frames, 4, grid, 3, dtype=np.float64))
+    plain = pv.render_batch(boxes, classes, frames, 4, pv.PlanGrid(*GRID_ARGS), 3, mode="coverage")
+    assert not np.array_equal(got.astype(np.float32), plain)

@@ -20,6 +20,7 @@
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/kernels/coverage_avx2.hpp"
 #include "planview/raster/render.hpp"
+#include "planview/views.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
 
@@ -251,7 +252,9 @@ inline void check_coverage_combine(CoverageCombine combine) {
 /// first: on std::invalid_argument nothing has been written. out must hold
 /// C * H * W elements. No heap allocation. The first 128 boxes are set up once and
 /// drawn tile by tile while each tile of the output is in cache; for uint8_t,
-/// further boxes are set up again for every tile of 2048 pixels (slower).
+/// further boxes are set up again for every tile of 2048 pixels (slower). With
+/// grid.ego_heading != 0 the boxes are first turned by it (views.hpp) into one
+/// temporary buffer (one allocation per call).
 template <typename T, typename Class, typename Out>
 void render_coverage(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid, int num_classes,
                      Out* out, CoverageCombine combine = CoverageCombine::sum) {
@@ -260,6 +263,11 @@ void render_coverage(const T* boxes_n5, const Class* classes, std::size_t n, con
       "render_coverage writes float, double or uint8_t");
   check_render_args(boxes_n5, classes, n, grid, num_classes);
   detail::check_coverage_combine(combine);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
+    render_coverage(turned.data(), classes, n, turned.grid, num_classes, out, combine);
+    return;
+  }
   detail::render_coverage_frame(simd_backend(), boxes_n5, classes, static_cast<const std::size_t*>(nullptr), n, grid,
                                 num_classes, out, combine);
 }

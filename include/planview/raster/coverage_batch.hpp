@@ -60,13 +60,20 @@ void for_each_frame(std::int64_t batch_size, int threads, Frame&& frame) {
 /// threads), each frame drawn by one thread; threads are started per call and joined
 /// before return (no thread pool). Preconditions: check_render_batch_args and a valid
 /// combine, checked first; on std::invalid_argument nothing has been written. One
-/// O(n + B) index allocation per call.
+/// O(n + B) index allocation per call. With grid.ego_heading != 0 the boxes are
+/// first turned by it (views.hpp) into one temporary buffer, as render_coverage does.
 template <typename T, typename Class, typename Index, typename Out>
 void render_coverage_batch(const T* boxes_n5, const Class* classes, const Index* frame_index, std::size_t n,
                            std::int64_t batch_size, const PlanGrid<T>& grid, int num_classes, Out* out,
                            CoverageCombine combine = CoverageCombine::sum, int threads = 0) {
   check_render_batch_args(boxes_n5, classes, frame_index, n, batch_size, grid, num_classes);
   detail::check_coverage_combine(combine);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
+    render_coverage_batch(turned.data(), classes, frame_index, n, batch_size, turned.grid, num_classes, out, combine,
+                          threads);
+    return;
+  }
   std::vector<std::size_t> start, order;
   detail::sort_boxes_by_frame(frame_index, n, batch_size, start, order);
   const SimdBackend backend = simd_backend();
