@@ -110,6 +110,7 @@ def make_methods(frames, grid, num_classes, dtype, peers=True, coverage=False):
             state["k"] = (k + 1) % len(calls)
             calls[k]()
 
+        call.backend = getattr(calls[0], "backend", None)
         return call
 
     return {name: cycling(name) for name in per_frame[0]}, per_frame[0], out
@@ -122,24 +123,26 @@ def _frame_methods(boxes, classes, grid, num_classes, out, peers, coverage):
     methods["floor: out.fill(0)"] = lambda: out.fill(0)
     for backend in pv.simd_backends():
 
-        def run(backend=backend):
-            pv.set_simd_backend(backend)
+        def run():
             pv.render(boxes, classes, grid, num_classes, out=out)
 
+        run.backend = backend  # selected by measure() and agreement(), outside the timed calls
         methods[f"planview ({backend})"] = run
     if coverage:
         methods = {k: v for k, v in methods.items() if k.startswith("floor")}
 
         def binary():
-            pv.set_simd_backend(DEFAULT_BACKEND)
             pv.render(boxes, classes, grid, num_classes, out=out)
+
+        binary.backend = DEFAULT_BACKEND
 
         methods[f"planview binary (same dtype, {DEFAULT_BACKEND})"] = binary
         for backend in pv.simd_backends():
 
-            def run_cov(backend=backend):
-                pv.set_simd_backend(backend)
+            def run_cov():
                 pv.render(boxes, classes, grid, num_classes, out=out, mode="coverage")
+
+            run_cov.backend = backend
 
             methods[f"planview coverage ({backend})"] = run_cov
         try:
@@ -274,13 +277,22 @@ def _frame_methods(boxes, classes, grid, num_classes, out, peers, coverage):
 # --- timing -------------------------------------------------------------------------------------
 
 
+def _select_backend(f) -> None:
+    """Switch to the SIMD kernel a planview method runs (its .backend), untimed."""
+    backend = getattr(f, "backend", None)
+    if backend is not None:
+        pv.set_simd_backend(backend)
+
+
 def measure(methods: dict, rounds: int, inner: int) -> dict:
     """Median seconds per call of each method, interleaved round by round."""
     samples = {name: [] for name in methods}
     for f in methods.values():  # warm-up
+        _select_backend(f)
         f()
     for _ in range(rounds):
         for name, f in methods.items():
+            _select_backend(f)
             t0 = time.perf_counter()
             for _ in range(inner):
                 f()
@@ -301,6 +313,7 @@ def agreement(boxes, classes, grid, num_classes, methods, out, coverage=False) -
     for name, f in methods.items():
         if name.startswith("floor"):
             continue
+        _select_backend(f)
         f()
         if coverage:
             scale = 255.0 if out.dtype == np.uint8 and "binary" not in name else 1.0
