@@ -23,8 +23,7 @@ inline OutType out_type_of(const py::dtype& dt, const char* name) {
   const std::uint16_t probe = 1;
   const char native = *reinterpret_cast<const unsigned char*>(&probe) == 1 ? '<' : '>';
   if (order != '=' && order != '|' && order != native)
-    throw py::type_error(std::string(name) + ": dtype " + std::string(py::str(dt)) +
-                         " is not in native byte order");
+    throw py::type_error(std::string(name) + ": dtype " + std::string(py::str(dt)) + " is not in native byte order");
   const auto size = dt.itemsize();
   if (kind == 'u' && size == 1) return OutType::u8;
   if (kind == 'b') return OutType::boolean;
@@ -36,10 +35,14 @@ inline OutType out_type_of(const py::dtype& dt, const char* name) {
 
 inline py::dtype dtype_of(OutType t) {
   switch (t) {
-    case OutType::u8: return py::dtype::of<std::uint8_t>();
-    case OutType::boolean: return py::dtype::of<bool>();
-    case OutType::f32: return py::dtype::of<float>();
-    default: return py::dtype::of<double>();
+    case OutType::u8:
+      return py::dtype::of<std::uint8_t>();
+    case OutType::boolean:
+      return py::dtype::of<bool>();
+    case OutType::f32:
+      return py::dtype::of<float>();
+    default:
+      return py::dtype::of<double>();
   }
 }
 
@@ -55,7 +58,8 @@ inline OutType dtype_arg(const py::object& dtype) {
   try {
     dt = py::dtype::from_args(dtype);
   } catch (py::error_already_set&) {
-    throw py::type_error("dtype: " + std::string(py::repr(dtype)) + " is not a dtype (use uint8, bool, float32 or float64)");
+    throw py::type_error("dtype: " + std::string(py::repr(dtype)) +
+                         " is not a dtype (use uint8, bool, float32 or float64)");
   }
   return out_type_of(dt, "dtype");
 }
@@ -63,7 +67,7 @@ inline OutType dtype_arg(const py::object& dtype) {
 /// The output array: the caller's `out` after checks, or a new one (of `fallback`
 /// when no dtype is given).
 inline py::array prepare_out(const py::object& out, const py::object& dtype, const std::vector<py::ssize_t>& shape,
-                      OutType& type, OutType fallback = OutType::u8) {
+                             OutType& type, OutType fallback = OutType::u8) {
   if (out.is_none()) {
     type = dtype.is_none() ? fallback : dtype_arg(dtype);
     return py::array(dtype_of(type), shape);
@@ -116,7 +120,8 @@ inline const PlanGrid<double>& grid_arg(py::handle h) {
 /// An integer argument (int or anything with __index__, not bool, not None).
 inline std::int64_t int_arg(py::handle h, const char* name) {
   PyObject* obj = h.ptr();
-  if (obj == Py_None || (!PyLong_Check(obj) && !PyIndex_Check(obj))) throw py::type_error(std::string(name) + ": expected an integer");
+  if (obj == Py_None || (!PyLong_Check(obj) && !PyIndex_Check(obj)))
+    throw py::type_error(std::string(name) + ": expected an integer");
   if (PyBool_Check(obj)) throw py::type_error(std::string(name) + ": expected an integer, not a bool");
   int overflow = 0;
   py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(obj));

@@ -62,10 +62,13 @@ void bind_geometry(py::module_& m) {
   m.attr("max_pixels_per_channel") = max_pixels_per_channel;
 
   // --- angles.hpp -----------------------------------------------------------
-  m.def("wrap_angle", [](py::object a) { return vectorized(&wrap_angle<double>, "angle")(a); }, py::arg("angle"),
-        "Wrap angles (radians) to [0, 2*pi). Scalars or arrays; NaN stays NaN.");
-  m.def("angle_difference", [](py::object a, py::object b) { return vectorized(&angle_difference<double>, "a, b")(a, b); }, py::arg("a"), py::arg("b"),
-        "The shortest signed angle from b to a, in (-pi, pi]. Broadcasts.");
+  m.def(
+      "wrap_angle", [](py::object a) { return vectorized(&wrap_angle<double>, "angle")(a); }, py::arg("angle"),
+      "Wrap angles (radians) to [0, 2*pi). Scalars or arrays; NaN stays NaN.");
+  m.def(
+      "angle_difference",
+      [](py::object a, py::object b) { return vectorized(&angle_difference<double>, "a, b")(a, b); }, py::arg("a"),
+      py::arg("b"), "The shortest signed angle from b to a, in (-pi, pi]. Broadcasts.");
   m.def(
       "compose_yaw",
       [](py::object theta_l, py::object x, py::object f) {
@@ -92,10 +95,12 @@ void bind_geometry(py::module_& m) {
       },
       py::arg("theta"), py::arg("x"), py::arg("f"),
       "Inverse of compose_yaw: the local yaw wrap(theta + atan2(x, f)). Broadcasts. Raises ValueError if f <= 0.");
-  m.def("yaw_from_kitti", [](py::object a) { return vectorized(&yaw_from_kitti<double>, "angle")(a); }, py::arg("angle"),
-        "Plan-view yaw (or local yaw) from a KITTI rotation_y (or alpha): wrap(-angle - pi/2), in [0, 2*pi).");
-  m.def("yaw_to_kitti", [](py::object a) { return vectorized(&yaw_to_kitti<double>, "yaw")(a); }, py::arg("yaw"),
-        "KITTI rotation_y (or alpha) from a plan-view yaw (or local yaw), in [-pi, pi).");
+  m.def(
+      "yaw_from_kitti", [](py::object a) { return vectorized(&yaw_from_kitti<double>, "angle")(a); }, py::arg("angle"),
+      "Plan-view yaw (or local yaw) from a KITTI rotation_y (or alpha): wrap(-angle - pi/2), in [0, 2*pi).");
+  m.def(
+      "yaw_to_kitti", [](py::object a) { return vectorized(&yaw_to_kitti<double>, "yaw")(a); }, py::arg("yaw"),
+      "KITTI rotation_y (or alpha) from a plan-view yaw (or local yaw), in [-pi, pi).");
 
   // --- camera.hpp -----------------------------------------------------------
   py::class_<CameraD>(m, "Camera",
@@ -117,7 +122,8 @@ void bind_geometry(py::module_& m) {
       .def_readonly("cx", &CameraD::cx, "Principal point column, pixels.")
       .def_readonly("cy", &CameraD::cy, "Principal point row, pixels.")
       .def(
-          "horizontal_offset", [](const CameraD& c, py::object u) {
+          "horizontal_offset",
+          [](const CameraD& c, py::object u) {
             return vectorized([&c](double uu) { return c.horizontal_offset(uu); }, "u")(u);
           },
           py::arg("u"), "The horizontal offset x = u - cx of image columns u. Broadcasts.")
@@ -144,9 +150,9 @@ void bind_geometry(py::module_& m) {
           py::arg("X"), py::arg("Y"), "Inverse of plan_position: the image column cx + f X / Y, Y > 0. Broadcasts.")
       .def("__repr__",
            [](const CameraD& c) {
-             return "Camera(f=" + std::string(py::repr(py::float_(c.f))) + ", cx=" +
-                    std::string(py::repr(py::float_(c.cx))) + ", cy=" + std::string(py::repr(py::float_(c.cy))) +
-                    ")";
+             return "Camera(f=" + std::string(py::repr(py::float_(c.f))) +
+                    ", cx=" + std::string(py::repr(py::float_(c.cx))) +
+                    ", cy=" + std::string(py::repr(py::float_(c.cy))) + ")";
            })
       .def("__eq__",
            [](const CameraD& a, py::object other) -> py::object {
@@ -155,8 +161,9 @@ void bind_geometry(py::module_& m) {
              return py::bool_(a.f == b.f && a.cx == b.cx && a.cy == b.cy);
            })
       .def("__hash__", [](const CameraD& c) { return py::hash(py::make_tuple(c.f, c.cx, c.cy)); })
-      .def(py::pickle([](const CameraD& c) { return py::make_tuple(c.f, c.cx, c.cy); },
-                      [](py::tuple t) { return CameraD(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>()); }));
+      .def(py::pickle(
+          [](const CameraD& c) { return py::make_tuple(c.f, c.cx, c.cy); },
+          [](py::tuple t) { return CameraD(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>()); }));
 
   // --- box.hpp --------------------------------------------------------------
   m.def(
@@ -164,9 +171,9 @@ void bind_geometry(py::module_& m) {
       [](const CameraD& cam, py::object u, py::object depth, py::object local_yaw_, py::object length,
          py::object width) {
         py::module_ np = py::module_::import("numpy");
-        py::tuple args = py::make_tuple(as_float64(u, "u"), as_float64(depth, "depth"),
-                                        as_float64(local_yaw_, "local_yaw"), as_float64(length, "length"),
-                                        as_float64(width, "width"));
+        py::tuple args =
+            py::make_tuple(as_float64(u, "u"), as_float64(depth, "depth"), as_float64(local_yaw_, "local_yaw"),
+                           as_float64(length, "length"), as_float64(width, "width"));
         py::list b;
         try {
           b = np.attr("broadcast_arrays")(*args);
@@ -176,8 +183,7 @@ void bind_geometry(py::module_& m) {
         const char* names[5] = {"u", "depth", "local_yaw", "length", "width"};
         std::vector<ArrayD> cols;
         for (int k = 0; k < 5; ++k) {
-          ArrayD a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(
-              np.attr("ravel")(b[k]));
+          ArrayD a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(np.attr("ravel")(b[k]));
           require_finite(a, names[k]);
           cols.push_back(a);
         }
@@ -262,17 +268,23 @@ void bind_geometry(py::module_& m) {
            "counter-clockwise; keyword only). Raises ValueError for sizes < 1, more than\n"
            "max_pixels_per_channel pixels, empty, inverted or non-finite ranges, pixels more than 1e6 times\n"
            "longer than wide, or a non-finite ego_heading.")
-      .def_property_readonly("size", [](const GridD& g) { return py::make_tuple(g.height, g.width); },
-                             "(H, W) in pixels.")
-      .def_property_readonly("height", [](const GridD& g) { return g.height; }, "H, rows.")
-      .def_property_readonly("width", [](const GridD& g) { return g.width; }, "W, columns.")
-      .def_property_readonly("x_range", [](const GridD& g) { return py::make_tuple(g.x0, g.x1); }, "(x0, x1), metres.")
-      .def_property_readonly("y_range", [](const GridD& g) { return py::make_tuple(g.y0, g.y1); }, "(y0, y1), metres.")
-      .def_property_readonly("ego_heading", [](const GridD& g) { return g.ego_heading; },
-                             "Turn of ego-frame inputs into the grid, radians counter-clockwise (0: as given).\n"
-                             "x_range, y_range and the pixel maps are in the grid's (turned) frame.")
-      .def_property_readonly("pixel_size", [](const GridD& g) { return py::make_tuple(g.pixel_height(), g.pixel_width()); },
-                             "(metres per row, metres per column).")
+      .def_property_readonly(
+          "size", [](const GridD& g) { return py::make_tuple(g.height, g.width); }, "(H, W) in pixels.")
+      .def_property_readonly(
+          "height", [](const GridD& g) { return g.height; }, "H, rows.")
+      .def_property_readonly(
+          "width", [](const GridD& g) { return g.width; }, "W, columns.")
+      .def_property_readonly(
+          "x_range", [](const GridD& g) { return py::make_tuple(g.x0, g.x1); }, "(x0, x1), metres.")
+      .def_property_readonly(
+          "y_range", [](const GridD& g) { return py::make_tuple(g.y0, g.y1); }, "(y0, y1), metres.")
+      .def_property_readonly(
+          "ego_heading", [](const GridD& g) { return g.ego_heading; },
+          "Turn of ego-frame inputs into the grid, radians counter-clockwise (0: as given).\n"
+          "x_range, y_range and the pixel maps are in the grid's (turned) frame.")
+      .def_property_readonly(
+          "pixel_size", [](const GridD& g) { return py::make_tuple(g.pixel_height(), g.pixel_width()); },
+          "(metres per row, metres per column).")
       .def(
           "plan_to_pixel",
           [](const GridD& g, py::object xy) {
@@ -305,11 +317,13 @@ void bind_geometry(py::module_& m) {
             return out;
           },
           py::arg("rc"), "Continuous pixel coordinates (..., 2) of (row, col) to plan points (..., 2) of (X, Y).")
-      .def_property_readonly("raster_from_plan", [](const GridD& g) { return matrix_to_array(g.raster_from_plan()); },
-                             "(3, 3) affine matrix from homogeneous plan points (X, Y, 1) to image points\n"
-                             "(col, row, 1): OpenCV's (x, y) order, pixel centres on integers.")
-      .def_property_readonly("plan_from_raster", [](const GridD& g) { return matrix_to_array(g.plan_from_raster()); },
-                             "(3, 3) inverse of raster_from_plan: (col, row, 1) to (X, Y, 1).")
+      .def_property_readonly(
+          "raster_from_plan", [](const GridD& g) { return matrix_to_array(g.raster_from_plan()); },
+          "(3, 3) affine matrix from homogeneous plan points (X, Y, 1) to image points\n"
+          "(col, row, 1): OpenCV's (x, y) order, pixel centres on integers.")
+      .def_property_readonly(
+          "plan_from_raster", [](const GridD& g) { return matrix_to_array(g.plan_from_raster()); },
+          "(3, 3) inverse of raster_from_plan: (col, row, 1) to (X, Y, 1).")
       .def("__eq__",
            [](const GridD& a, py::object other) -> py::object {
              if (!py::isinstance<GridD>(other)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);

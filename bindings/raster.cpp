@@ -74,10 +74,14 @@ template <typename F>
 void with_types(OutType type, const py::array& ids, void* out, F&& f) {
   auto with_out = [&](auto* ids_ptr) {
     switch (type) {
-      case OutType::u8: return f(ids_ptr, static_cast<std::uint8_t*>(out));
-      case OutType::boolean: return f(ids_ptr, static_cast<bool*>(out));
-      case OutType::f32: return f(ids_ptr, static_cast<float*>(out));
-      case OutType::f64: return f(ids_ptr, static_cast<double*>(out));
+      case OutType::u8:
+        return f(ids_ptr, static_cast<std::uint8_t*>(out));
+      case OutType::boolean:
+        return f(ids_ptr, static_cast<bool*>(out));
+      case OutType::f32:
+        return f(ids_ptr, static_cast<float*>(out));
+      case OutType::f64:
+        return f(ids_ptr, static_cast<double*>(out));
     }
   };
   if (ids.dtype().itemsize() == 4)
@@ -163,8 +167,7 @@ py::object render_batch_impl(py::handle boxes, py::handle classes, py::handle fr
   const CoverageCombine combine = combine_ == Combine::max ? CoverageCombine::max : CoverageCombine::sum;
   OutType type;
   const OutType fallback = coverage ? OutType::f32 : OutType::u8;
-  if (out.is_none())
-    check_output_size(batch_size, num_classes, grid, dtype.is_none() ? fallback : dtype_arg(dtype));
+  if (out.is_none()) check_output_size(batch_size, num_classes, grid, dtype.is_none() ? fallback : dtype_arg(dtype));
   if (coverage && out.is_none() && !dtype.is_none() && dtype_arg(dtype) == OutType::boolean)
     throw py::type_error("dtype: bool is not supported by mode='coverage' (use float32, float64 or uint8)");
   py::array result = prepare_out(out, dtype, {batch_size, num_classes, grid.height, grid.width}, type, fallback);
@@ -190,11 +193,11 @@ py::object render_batch_impl(py::handle boxes, py::handle classes, py::handle fr
 
 /// Sorts positional and keyword arguments into slots[0, count) by the names;
 /// missing optional slots stay null. Raises TypeError as CPython would.
-void parse_arguments(const char* function, const char* const* names, int required, int count,
-                     PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames, PyObject** slots) {
+void parse_arguments(const char* function, const char* const* names, int required, int count, PyObject* const* args,
+                     Py_ssize_t nargs, PyObject* kwnames, PyObject** slots) {
   if (nargs > count)
-    throw py::type_error(std::string(function) + "() takes at most " + std::to_string(count) +
-                         " arguments (" + std::to_string(nargs) + " given)");
+    throw py::type_error(std::string(function) + "() takes at most " + std::to_string(count) + " arguments (" +
+                         std::to_string(nargs) + " given)");
   for (int i = 0; i < count; ++i) slots[i] = i < nargs ? args[i] : nullptr;
   const Py_ssize_t nkw = kwnames ? PyTuple_GET_SIZE(kwnames) : 0;
   for (Py_ssize_t k = 0; k < nkw; ++k) {
@@ -210,23 +213,19 @@ void parse_arguments(const char* function, const char* const* names, int require
     slots[slot] = args[nargs + k];
   }
   for (int i = 0; i < required; ++i)
-    if (!slots[i])
-      throw py::type_error(std::string(function) + "() missing required argument '" + names[i] + "'");
+    if (!slots[i]) throw py::type_error(std::string(function) + "() missing required argument '" + names[i] + "'");
 }
 
 /// One of the allowed names of a string option: its index, or ValueError/TypeError naming it.
 int choice_arg(PyObject* obj, const char* name, const char* first, const char* second) {
-  if (!PyUnicode_Check(obj))
-    throw py::type_error(std::string(name) + ": expected '" + first + "' or '" + second + "'");
+  if (!PyUnicode_Check(obj)) throw py::type_error(std::string(name) + ": expected '" + first + "' or '" + second + "'");
   if (PyUnicode_CompareWithASCIIString(obj, first) == 0) return 0;
   if (PyUnicode_CompareWithASCIIString(obj, second) == 0) return 1;
   throw py::value_error(std::string(name) + ": expected '" + first + "' or '" + second + "', got " +
                         std::string(py::repr(obj)));
 }
 
-py::object optional_arg(PyObject* obj) {
-  return obj ? py::reinterpret_borrow<py::object>(obj) : py::none();
-}
+py::object optional_arg(PyObject* obj) { return obj ? py::reinterpret_borrow<py::object>(obj) : py::none(); }
 
 /// Runs f, turning C++ exceptions into the Python error they stand for.
 template <typename F>
@@ -249,20 +248,20 @@ PyObject* guarded(F&& f) {
 
 PyObject* render_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
   return guarded([&] {
-    static const char* const names[] = {"boxes", "classes", "grid", "num_classes", "dtype",
+    static const char* const names[] = {"boxes", "classes", "grid",    "num_classes", "dtype",
                                         "out",   "mode",    "combine", "values"};
     PyObject* a[9];
     parse_arguments("render", names, 4, 9, args, nargs, kwnames, a);
     // Absent options cost nothing: the binary path stays as fast as before.
     const bool coverage = a[6] && choice_arg(a[6], "mode", "binary", "coverage") == 1;
-    return render_impl(a[0], a[1], grid_arg(a[2]), int_arg(a[3], "num_classes"), optional_arg(a[4]),
-                       optional_arg(a[5]), coverage, combine_arg(a[7]), a[8] ? py::handle(a[8]) : py::handle());
+    return render_impl(a[0], a[1], grid_arg(a[2]), int_arg(a[3], "num_classes"), optional_arg(a[4]), optional_arg(a[5]),
+                       coverage, combine_arg(a[7]), a[8] ? py::handle(a[8]) : py::handle());
   });
 }
 
 PyObject* render_batch_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
   return guarded([&] {
-    static const char* const names[] = {"boxes", "classes", "frame_index", "batch_size", "grid", "num_classes",
+    static const char* const names[] = {"boxes", "classes", "frame_index", "batch_size", "grid",   "num_classes",
                                         "dtype", "out",     "threads",     "mode",       "combine"};
     PyObject* a[11];
     parse_arguments("render_batch", names, 6, 11, args, nargs, kwnames, a);
@@ -316,8 +315,8 @@ void bind_raster(py::module_& m) {
   if (const char* env = std::getenv("PLANVIEW_ISA")) {
     const SimdBackend wanted = parse_simd_backend(env);  // ValueError for an unknown name
     if (!simd_backend_supported(wanted))
-      throw py::import_error(std::string("PLANVIEW_ISA=") + env + " is not supported on this CPU (best: " +
-                             simd_backend_name(best_simd_backend()) + ")");
+      throw py::import_error(std::string("PLANVIEW_ISA=") + env +
+                             " is not supported on this CPU (best: " + simd_backend_name(best_simd_backend()) + ")");
   }
   for (PyMethodDef* def = fast_methods; def->ml_name; ++def) {
     py::object f = py::reinterpret_steal<py::object>(PyCFunction_NewEx(def, nullptr, m.attr("__name__").ptr()));

@@ -19,7 +19,8 @@ struct Scene {
 };
 
 inline void add_boxes(Scene& s, std::mt19937_64& rng, int count, double length, double width, int cls) {
-  std::uniform_real_distribution<double> ux(s.grid.x0, s.grid.x1), uy(s.grid.y0, s.grid.y1), uyaw(0.0, 6.283185307179586);
+  std::uniform_real_distribution<double> ux(s.grid.x0, s.grid.x1), uy(s.grid.y0, s.grid.y1),
+      uyaw(0.0, 6.283185307179586);
   for (int i = 0; i < count; ++i) {
     s.boxes.insert(s.boxes.end(), {ux(rng), uy(rng), uyaw(rng), length, width});
     s.classes.push_back(cls);
@@ -42,10 +43,10 @@ inline Scene dense_scene(std::uint64_t seed = 2) {
   s.grid = PlanGrid<double>(1024, 1024, -32, 32, 0, 64);
   s.num_classes = 4;
   std::mt19937_64 rng(seed);
-  add_boxes(s, rng, 80, 4.5, 1.9, 0);    // cars
-  add_boxes(s, rng, 60, 0.6, 0.6, 1);    // pedestrians
-  add_boxes(s, rng, 40, 1.8, 0.7, 2);    // cyclists
-  add_boxes(s, rng, 20, 12.0, 2.6, 3);   // trucks
+  add_boxes(s, rng, 80, 4.5, 1.9, 0);   // cars
+  add_boxes(s, rng, 60, 0.6, 0.6, 1);   // pedestrians
+  add_boxes(s, rng, 40, 1.8, 0.7, 2);   // cyclists
+  add_boxes(s, rng, 20, 12.0, 2.6, 3);  // trucks
   return s;
 }
 

@@ -43,9 +43,7 @@ struct Camera {
   T horizontal_offset(T u) const { return u - cx; }
 
   /// The paper's plan position of an object at image column u and depth d: (d (u - cx) / f, d).
-  Eigen::Matrix<T, 2, 1> plan_position(T u, T depth) const {
-    return {depth * (u - cx) / f, depth};
-  }
+  Eigen::Matrix<T, 2, 1> plan_position(T u, T depth) const { return {depth * (u - cx) / f, depth}; }
 
   /// Inverse of plan_position: the image column cx + f X / Y of plan point (X, Y), Y > 0.
   T image_column(T plan_x, T plan_y) const { return cx + f * plan_x / plan_y; }

@@ -74,16 +74,16 @@ TEST_CASE("render_coverage_batch rejects bad input before writing", "[coverage][
   const std::vector<std::int64_t> frames = {0, 1}, bad_frames = {0, 2};
   std::vector<float> out(static_cast<std::size_t>(2 * grid.num_pixels()), 0.25f);
   const std::vector<float> before = out;
-  CHECK_THROWS_AS(planview::render_coverage_batch(boxes.data(), classes.data(), frames.data(), 2, 2, grid, 1,
-                                                  out.data()),
-                  std::invalid_argument);  // the second box has a negative length
+  CHECK_THROWS_AS(
+      planview::render_coverage_batch(boxes.data(), classes.data(), frames.data(), 2, 2, grid, 1, out.data()),
+      std::invalid_argument);  // the second box has a negative length
   const std::vector<double> good = {0, 4, 0, 2, 1, 1, 4, 0.5, 2, 1};
-  CHECK_THROWS_AS(planview::render_coverage_batch(good.data(), classes.data(), bad_frames.data(), 2, 2, grid, 1,
-                                                  out.data()),
-                  std::invalid_argument);  // frame 2 is outside [0, batch_size)
-  CHECK_THROWS_AS(planview::render_coverage_batch(boxes.data(), classes.data(), frames.data(), 1, 0, grid, 1,
-                                                  out.data()),
-                  std::invalid_argument);  // batch_size 0
+  CHECK_THROWS_AS(
+      planview::render_coverage_batch(good.data(), classes.data(), bad_frames.data(), 2, 2, grid, 1, out.data()),
+      std::invalid_argument);  // frame 2 is outside [0, batch_size)
+  CHECK_THROWS_AS(
+      planview::render_coverage_batch(boxes.data(), classes.data(), frames.data(), 1, 0, grid, 1, out.data()),
+      std::invalid_argument);  // batch_size 0
   CHECK_THROWS_AS(planview::render_coverage_batch(boxes.data(), classes.data(), frames.data(), 1, 2, grid, 1,
                                                   out.data(), static_cast<planview::CoverageCombine>(7)),
                   std::invalid_argument);

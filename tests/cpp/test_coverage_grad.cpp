@@ -98,8 +98,8 @@ TEST_CASE("render_grad of overlapping boxes: saturated pixels pass no gradient",
   // pixel it touches is wholly covered by box 0: the image is box 0's alone, so box 1's
   // gradient is 0 and box 0's equals its gradient without box 1; box 2 crosses box 0, and
   // its gradient matches central differences of the saturated render.
-  const std::vector<double> three = {1.13, 4.62, -0.61, 4.17, 3.41, 1.21, 4.55, 0.29, 0.93, 0.57,
-                                     0.37, 4.11, 0.43, 3.71, 1.93};
+  const std::vector<double> three = {1.13, 4.62, -0.61, 4.17, 3.41, 1.21, 4.55, 0.29,
+                                     0.93, 0.57, 0.37,  4.11, 0.43, 3.71, 1.93};
   const std::vector<std::int64_t> one_class = {0, 0, 0};
   std::mt19937 rng(11);
   std::normal_distribution<double> normal;

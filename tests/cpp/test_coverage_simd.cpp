@@ -86,11 +86,11 @@ void check_avx2_kernels_match_scalar(std::uint64_t seed, int scenes) {
     auto draw = [&](auto kernels, auto op, std::vector<Out>& out) {
       using K = decltype(kernels);
       if constexpr (std::is_same<Out, std::uint8_t>::value)
-        planview::detail::render_coverage_u8<K>(s.flat.data(), s.classes.data(), nullptr, s.classes.size(), s.grid,
-                                                2, out.data(), op);
+        planview::detail::render_coverage_u8<K>(s.flat.data(), s.classes.data(), nullptr, s.classes.size(), s.grid, 2,
+                                                out.data(), op);
       else
-        planview::detail::render_coverage_direct<K>(s.flat.data(), s.classes.data(), nullptr, s.classes.size(),
-                                                    s.grid, 2, out.data(), op);
+        planview::detail::render_coverage_direct<K>(s.flat.data(), s.classes.data(), nullptr, s.classes.size(), s.grid,
+                                                    2, out.data(), op);
     };
     if (t % 2) {
       draw(planview::detail::ScalarCoverageKernels{}, planview::detail::CombineMax{}, expected);
@@ -116,8 +116,8 @@ TEMPLATE_TEST_CASE("render_coverage: every SIMD backend writes the scalar kernel
 }
 
 #if PLANVIEW_X86_SIMD
-TEMPLATE_TEST_CASE("coverage: the AVX2 kernels match the scalar kernels bit for bit", "[coverage][simd]",
-                   std::uint8_t, float, double) {
+TEMPLATE_TEST_CASE("coverage: the AVX2 kernels match the scalar kernels bit for bit", "[coverage][simd]", std::uint8_t,
+                   float, double) {
   check_avx2_kernels_match_scalar<TestType>(991, 3000);
 }
 #endif

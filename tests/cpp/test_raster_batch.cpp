@@ -118,7 +118,7 @@ TEST_CASE("SIMD backend names, support and selection", "[raster][simd]") {
   CHECK(all == std::vector<SimdBackend>{SimdBackend::scalar, SimdBackend::neon});
 #elif defined(__x86_64__)
   for (std::size_t i = 0; i < all.size(); ++i) CHECK(int(all[i]) == int(i));  // scalar, sse2, ... up to the best
-  CHECK(all.size() >= 2);                                                      // SSE2 is part of x86-64
+  CHECK(all.size() >= 2);                                                     // SSE2 is part of x86-64
   CHECK(!planview::simd_backend_supported(SimdBackend::neon));
 #endif
   for (SimdBackend b : planview::all_simd_backends)

@@ -145,8 +145,8 @@ TEST_CASE("render_boxes rejects an unsupported backend and writes nothing", "[ra
   CHECK(bad.size() >= 4);  // x86-64 lacks neon, AArch64 the x86 backends
   for (int b : bad) {
     INFO("backend " << b);
-    require_invalid_argument(
-        [&] { planview::render_boxes(planview::SimdBackend(b), box, &cls, 1, g, 1, out.data()); }, "backend");
+    require_invalid_argument([&] { planview::render_boxes(planview::SimdBackend(b), box, &cls, 1, g, 1, out.data()); },
+                             "backend");
   }
   CHECK(std::count(out.begin(), out.end(), 7) == 16);
 }

@@ -45,7 +45,9 @@ TEMPLATE_TEST_CASE("the largest channels and channel counts pass the checks with
     CHECK_NOTHROW(planview::check_render_args(no_boxes, no_classes, 0, g, int(kMaxClasses)));
   }
   // One pixel more per channel, and products that would overflow int64, are refused.
-  for (const auto& hw : {std::pair<std::int64_t, std::int64_t>{1, kMaxPixels + 1}, {kMaxPixels + 1, 1}, {46341, 46341},
+  for (const auto& hw : {std::pair<std::int64_t, std::int64_t>{1, kMaxPixels + 1},
+                         {kMaxPixels + 1, 1},
+                         {46341, 46341},
                          {std::int64_t(1) << 32, std::int64_t(1) << 32},
                          {std::numeric_limits<std::int64_t>::max(), 2}}) {
     INFO(hw.first << " x " << hw.second);
@@ -98,7 +100,9 @@ TEST_CASE("front-view depth sizes at the pixel limit", "[limits][front_depth]") 
   const double* none = nullptr;
   CHECK_NOTHROW(planview::check_front_depth_args(none, none, 0, 1, kMaxPixels, 0.0));
   CHECK_NOTHROW(planview::check_front_depth_args(none, none, 0, kMaxPixels, 1, 0.0));
-  for (const auto& hw : {std::pair<std::int64_t, std::int64_t>{1, kMaxPixels + 1}, {kMaxPixels + 1, 1}, {46341, 46341},
+  for (const auto& hw : {std::pair<std::int64_t, std::int64_t>{1, kMaxPixels + 1},
+                         {kMaxPixels + 1, 1},
+                         {46341, 46341},
                          {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max()}}) {
     INFO(hw.first << " x " << hw.second);
     require_invalid_argument([&] { planview::check_front_depth_args(none, none, 0, hw.first, hw.second, 0.0); },
@@ -190,8 +194,8 @@ TEMPLATE_TEST_CASE("grids one pixel high, one pixel wide and 1 x 1", "[limits][r
   // 1 x 1: a box around the centre, one beside it, one covering a quarter of the pixel.
   {
     const planview::PlanGrid<T> g(1, 1, T(0), T(1), T(0), T(1));
-    const T boxes[15] = {T(0.5), T(0.5), T(0.3), T(0.2), T(0.2), T(1.5), T(0.5), T(0), T(1), T(1),
-                         T(0.25), T(0.25), T(0), T(0.5), T(0.5)};
+    const T boxes[15] = {T(0.5), T(0.5), T(0.3),  T(0.2),  T(0.2), T(1.5), T(0.5), T(0),
+                         T(1),   T(1),   T(0.25), T(0.25), T(0),   T(0.5), T(0.5)};
     const std::int32_t cls[3] = {0, 1, 2};
     std::uint8_t out[3] = {7, 7, 7};
     planview::render_boxes(boxes, cls, 3, g, 3, out);
@@ -216,7 +220,7 @@ TEMPLATE_TEST_CASE("boxes whose pixel coordinates are far beyond the int64 range
   // centred on the grid covers everything. 3: the largest length, 1 m wide, at X = 2: column 1
   // binary (centre 1.5 on the left edge), columns 1 and 2 half covered.
   const std::vector<T> boxes = {huge, huge, T(0.7), T(10), T(10), T(8), T(8), T(0), huge, T(1),
-                                T(8), T(8), T(0), top, top, T(2), T(8), T(0), top, T(1)};
+                                T(8), T(8), T(0),   top,   top,   T(2), T(8), T(0), top,  T(1)};
   const std::vector<std::int32_t> cls = {0, 1, 2, 3};
   std::vector<std::uint8_t> out(4 * 256, 7);
   planview::render_boxes(boxes.data(), cls.data(), 4, g, 4, out.data());

@@ -53,7 +53,8 @@ template <typename T>
 std::vector<T> random_boxes(std::mt19937& rng, std::size_t n) {
   std::uniform_real_distribution<double> pos(-20, 20), yaw(0, 6.283), size(0.5, 5);
   std::vector<T> b;
-  for (std::size_t i = 0; i < n; ++i) b.insert(b.end(), {T(pos(rng)), T(pos(rng)), T(yaw(rng)), T(size(rng)), T(size(rng))});
+  for (std::size_t i = 0; i < n; ++i)
+    b.insert(b.end(), {T(pos(rng)), T(pos(rng)), T(yaw(rng)), T(size(rng)), T(size(rng))});
   return b;
 }
 
@@ -231,9 +232,9 @@ TEMPLATE_TEST_CASE("views: a quarter turn of a centred square grid is the image 
   const planview::PlanGrid<T> quarter(W, W, T(-8), T(8), T(-8), T(8), T(kPi / 2));
   // Generic boxes and a polygon: no pixel centre within 1e-4 m of an edge (checked
   // below), so the rounding of cos(pi/2) != 0 decides no pixel.
-  const std::vector<T> boxes = {T(2.31), T(5.07), T(0.41), T(3.3), T(1.7),  //
-                                T(-4.44), T(1.93), T(2.2), T(2.6), T(0.93), //
-                                T(0.61), T(-3.38), T(1.1), T(5.3), T(2.1)};
+  const std::vector<T> boxes = {T(2.31),  T(5.07),  T(0.41), T(3.3), T(1.7),   //
+                                T(-4.44), T(1.93),  T(2.2),  T(2.6), T(0.93),  //
+                                T(0.61),  T(-3.38), T(1.1),  T(5.3), T(2.1)};
   const std::vector<std::int32_t> classes = {0, 1, 0};
   for (std::size_t i = 0; i < 3; ++i) {
     const planview::Box<T> b{boxes[5 * i], boxes[5 * i + 1], boxes[5 * i + 2], boxes[5 * i + 3], boxes[5 * i + 4]};
@@ -307,8 +308,8 @@ TEMPLATE_TEST_CASE("views: gradients with ego_heading match central differences"
 
 TEMPLATE_TEST_CASE("views: ego_heading must be finite", "[views]", float, double) {
   using T = TestType;
-  for (const T bad : {std::numeric_limits<T>::quiet_NaN(), std::numeric_limits<T>::infinity(),
-                      -std::numeric_limits<T>::infinity()}) {
+  for (const T bad :
+       {std::numeric_limits<T>::quiet_NaN(), std::numeric_limits<T>::infinity(), -std::numeric_limits<T>::infinity()}) {
     require_invalid_argument([&] { planview::PlanGrid<T>(8, 8, T(0), T(8), T(0), T(8), bad); }, "ego_heading");
     planview::PlanGrid<T> g(8, 8, T(0), T(8), T(0), T(8));
     g.ego_heading = bad;

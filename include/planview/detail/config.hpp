@@ -17,8 +17,7 @@
 #endif
 
 // x86-64 SIMD kernels need GCC or Clang target attributes.
-#if (defined(__x86_64__) || defined(_M_X64)) && (defined(__GNUC__) || defined(__clang__)) && \
-    !defined(PLANVIEW_NO_SIMD)
+#if (defined(__x86_64__) || defined(_M_X64)) && (defined(__GNUC__) || defined(__clang__)) && !defined(PLANVIEW_NO_SIMD)
 #define PLANVIEW_X86_SIMD 1
 #define PLANVIEW_TARGET(isa) __attribute__((target(isa)))
 #else

@@ -45,10 +45,22 @@ inline void fast_sincos(double x, double& sin_x, double& cos_x) {
                                        z * (-2.75573143513906633035e-07 +
                                             z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11))))));
   switch (static_cast<long long>(k) & 3) {
-    case 0: sin_x = s; cos_x = c; break;
-    case 1: sin_x = c; cos_x = -s; break;
-    case 2: sin_x = -s; cos_x = -c; break;
-    default: sin_x = -c; cos_x = s; break;
+    case 0:
+      sin_x = s;
+      cos_x = c;
+      break;
+    case 1:
+      sin_x = c;
+      cos_x = -s;
+      break;
+    case 2:
+      sin_x = -s;
+      cos_x = -c;
+      break;
+    default:
+      sin_x = -c;
+      cos_x = s;
+      break;
   }
 }
 

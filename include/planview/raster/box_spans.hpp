@@ -81,8 +81,17 @@ struct GridSetup {
   std::int64_t height;
 
   explicit GridSetup(const PlanGrid<T>& g)
-      : x0(g.x0), x1(g.x1), y0(g.y0), y1(g.y1), sx(g.pixel_width()), sy(g.pixel_height()), inv_sy(T(1) / sy),
-        col0_x(g.x0 + T(0.5) * sx), row0_y(g.y1 - T(0.5) * sy), rows(T(g.height)), columns(T(g.width)),
+      : x0(g.x0),
+        x1(g.x1),
+        y0(g.y0),
+        y1(g.y1),
+        sx(g.pixel_width()),
+        sy(g.pixel_height()),
+        inv_sy(T(1) / sy),
+        col0_x(g.x0 + T(0.5) * sx),
+        row0_y(g.y1 - T(0.5) * sy),
+        rows(T(g.height)),
+        columns(T(g.width)),
         height(g.height) {}
 };
 
@@ -98,16 +107,14 @@ PLANVIEW_NOINLINE BoxSpans<T> setup_box_spans(const Box<T>& box, const GridSetup
   // Before any trigonometry: a box whose bounding circle (radius <= hw + hl) misses
   // the grid is empty.
   const T radius = hw + hl;
-  if (!(box.x + radius >= g.x0 && box.x - radius <= g.x1 && box.y + radius >= g.y0 && box.y - radius <= g.y1))
-    return s;
+  if (!(box.x + radius >= g.x0 && box.x - radius <= g.x1 && box.y + radius >= g.y0 && box.y - radius <= g.y1)) return s;
   T sn, cs;
   fast_sincos(box.yaw, sn, cs);
 
   // Conservative row range from the box's extent in Y (one spare row each side).
   const T extent_y = std::abs(sn) * hw + std::abs(cs) * hl;
   const T extent_x = std::abs(cs) * hw + std::abs(sn) * hl;
-  if (!(box.x + extent_x >= g.x0 && box.x - extent_x <= g.x1 && box.y + extent_y >= g.y0 &&
-        box.y - extent_y <= g.y1))
+  if (!(box.x + extent_x >= g.x0 && box.x - extent_x <= g.x1 && box.y + extent_y >= g.y0 && box.y - extent_y <= g.y1))
     return s;  // wholly outside (or NaN): empty
   const T row_top = (g.y1 - (box.y + extent_y)) * g.inv_sy - T(0.5);
   const T row_bottom = (g.y1 - (box.y - extent_y)) * g.inv_sy - T(0.5);

@@ -125,8 +125,8 @@ void render_coverage_direct(const T* boxes_n5, const Class* classes, const std::
     const std::size_t i = frame_box(order, k);
     const CoverageQuad q = setup_coverage_quad(coverage_box_at(boxes_n5, i), g);
     if (!q.empty())
-      Kernels::draw_rows(q, q.row_begin, q.row_end, 0, width,
-                                  out + plane * static_cast<std::int64_t>(classes[i]), width, 0, 0, op);
+      Kernels::draw_rows(q, q.row_begin, q.row_end, 0, width, out + plane * static_cast<std::int64_t>(classes[i]),
+                         width, 0, 0, op);
   }
 }
 
@@ -202,8 +202,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
 /// the arguments are already checked.
 template <typename T, typename Class, typename Out>
 void render_coverage_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, const std::size_t* order,
-                           std::size_t n, const PlanGrid<T>& grid, int num_classes, Out* out,
-                           CoverageCombine combine) {
+                           std::size_t n, const PlanGrid<T>& grid, int num_classes, Out* out, CoverageCombine combine) {
   static_assert(
       std::is_same<Out, float>::value || std::is_same<Out, double>::value || std::is_same<Out, std::uint8_t>::value,
       "render_coverage writes float, double or uint8_t");

@@ -254,8 +254,7 @@ bool mark_overlapping_boxes(const T* boxes_n5, const Class* classes, std::size_t
   bool any = false;
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j)
-      if (classes[j] == classes[i] && grown_boxes_overlap(frames[i], frames[j], margin))
-        flag[i] = flag[j] = any = true;
+      if (classes[j] == classes[i] && grown_boxes_overlap(frames[i], frames[j], margin)) flag[i] = flag[j] = any = true;
   return any;
 }
 
@@ -297,10 +296,9 @@ void mask_saturated(const T* boxes_n5, const Class* classes, std::size_t n, std:
       const GradFrame f(boxes_n5 + 5 * j);
       const double inv = 1 / tau;
       for_soft_pixels_within(f, tau, g, w, [&](std::int64_t r, std::int64_t c, double s, double t) {
-        sum[static_cast<std::size_t>((r - w.r0) * ww + (c - w.c0))] += sigmoid((f.hw - s) * inv) *
-                                                                         sigmoid((f.hw + s) * inv) *
-                                                                         sigmoid((f.hl - t) * inv) *
-                                                                         sigmoid((f.hl + t) * inv);
+        sum[static_cast<std::size_t>((r - w.r0) * ww + (c - w.c0))] +=
+            sigmoid((f.hw - s) * inv) * sigmoid((f.hw + s) * inv) * sigmoid((f.hl - t) * inv) *
+            sigmoid((f.hl + t) * inv);
       });
     }
   }

@@ -88,8 +88,8 @@ std::int64_t tile_rows(std::int64_t width) {
 /// and first row, and drawn tile by tile right after each tile is zeroed, so every
 /// output byte is written while in cache; further boxes are drawn afterwards.
 template <typename T, typename Class, typename Out>
-void render_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, const std::size_t* order,
-                  std::size_t n, const PlanGrid<T>& grid, int num_classes, Out* out) {
+void render_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
+                  const PlanGrid<T>& grid, int num_classes, Out* out) {
   const auto kernel = fill_box_kernel<Out>(backend, boxes_n5);
   const ConstantBlock<Out> block(Out(1));
   const GridSetup<T> g(grid);
@@ -143,7 +143,8 @@ void render_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, 
   for (std::size_t k = head; k < n; ++k) {
     const std::size_t i = order ? order[k] : k;
     const BoxSpans<T> s = setup_box_spans(box_at(i), g);
-    if (!s.empty()) kernel(s, s.row_begin, s.row_end, out + plane * static_cast<std::int64_t>(classes[i]), width, block);
+    if (!s.empty())
+      kernel(s, s.row_begin, s.row_end, out + plane * static_cast<std::int64_t>(classes[i]), width, block);
   }
 }
 
@@ -177,8 +178,8 @@ void render_boxes(const T* boxes_n5, const Class* classes, std::size_t n, const 
 
 /// render_boxes with an explicit backend (one of supported_simd_backends()).
 template <typename T, typename Class, typename Out>
-void render_boxes(SimdBackend backend, const T* boxes_n5, const Class* classes, std::size_t n,
-                  const PlanGrid<T>& grid, int num_classes, Out* out) {
+void render_boxes(SimdBackend backend, const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid,
+                  int num_classes, Out* out) {
   if (!simd_backend_supported(backend))
     throw std::invalid_argument(std::string("backend: ") + simd_backend_name(backend) + " is not supported");
   check_render_args(boxes_n5, classes, n, grid, num_classes);
@@ -188,8 +189,7 @@ void render_boxes(SimdBackend backend, const T* boxes_n5, const Class* classes, 
                          num_classes, out);
     return;
   }
-  detail::render_frame(backend, boxes_n5, classes, static_cast<const std::size_t*>(nullptr), n, grid, num_classes,
-                       out);
+  detail::render_frame(backend, boxes_n5, classes, static_cast<const std::size_t*>(nullptr), n, grid, num_classes, out);
 }
 
 /// render_boxes for vectors of Box values and class ids (classes.size() == boxes.size()).

@@ -159,8 +159,7 @@ struct Avx2CoverageKernels {
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
                         std::int64_t c_origin, Op op, CoverageRowExtents* extents = nullptr) {
-    avx2::draw_coverage_rows<Acc, Op>(q, r_begin, r_end, c_begin, c_end, base, stride, r_origin, c_origin, op,
-                                      extents);
+    avx2::draw_coverage_rows<Acc, Op>(q, r_begin, r_end, c_begin, c_end, base, stride, r_origin, c_origin, op, extents);
   }
   static void store_u8(std::uint8_t* dst, const double* src, std::int64_t lo, std::int64_t hi) {
     avx2::coverage_store_u8(dst, src, lo, hi);

@@ -52,8 +52,8 @@ inline void setup_four(const double* const rows[4], const GridSetup<double>& g, 
   const __m256d hw = mul(width, half), hl = mul(length, half);  // x * 0.5 == x / 2 exactly
   const __m256d radius = add(hw, hl);
   const __m256d x0 = set(g.x0), x1 = set(g.x1), y0 = set(g.y0), y1 = set(g.y1);
-  const __m256d in_circle = all4(ge(add(x, radius), x0), le(sub(x, radius), x1), ge(add(y, radius), y0),
-                                 le(sub(y, radius), y1));
+  const __m256d in_circle =
+      all4(ge(add(x, radius), x0), le(sub(x, radius), x1), ge(add(y, radius), y0), le(sub(y, radius), y1));
 
   // fast_sincos
   const __m256d huge = _mm256_xor_pd(lt(abs(yaw), set(823549.6)), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
@@ -86,7 +86,7 @@ inline void setup_four(const double* const rows[4], const GridSetup<double>& g, 
   const __m256d extent_y = add(mul(abs(sn), hw), mul(abs(cs), hl));
   const __m256d extent_x = add(mul(abs(cs), hw), mul(abs(sn), hl));
   const __m256d inside = _mm256_and_pd(in_circle, all4(ge(add(x, extent_x), x0), le(sub(x, extent_x), x1),
-                                                      ge(add(y, extent_y), y0), le(sub(y, extent_y), y1)));
+                                                       ge(add(y, extent_y), y0), le(sub(y, extent_y), y1)));
   const __m256d inv_sy = set(g.inv_sy), rows_d = set(g.rows);
   const __m256d row_top = sub(mul(sub(y1, add(y, extent_y)), inv_sy), half);
   const __m256d row_bottom = sub(mul(sub(y1, sub(y, extent_y)), inv_sy), half);
@@ -105,8 +105,8 @@ inline void setup_four(const double* const rows[4], const GridSetup<double>& g, 
     const __m256d b = mul(neg(uy), sy);
     const __m256d c = add(mul(ux, cx0), mul(uy, cy0));
     const __m256d inv_a = _mm256_div_pd(one, a);
-    parallel = _mm256_or_pd(parallel, _mm256_or_pd(le(abs(a), mul(abs(b), threshold)),
-                                                   _mm256_cmp_pd(abs(inv_a), infinity, _CMP_NLT_UQ)));
+    parallel = _mm256_or_pd(
+        parallel, _mm256_or_pd(le(abs(a), mul(abs(b), threshold)), _mm256_cmp_pd(abs(inv_a), infinity, _CMP_NLT_UQ)));
     const __m256d lim_neg = mul(sub(neg(h), c), inv_a);
     const __m256d lim_pos = mul(sub(h, c), inv_a);
     const __m256d positive = gt(a, zero);
