@@ -13,6 +13,11 @@ command -v ninja >/dev/null 2>&1 || need_apt+=(ninja-build)
 # clang with libFuzzer and its sanitizer runtimes, for tools/fuzz.sh
 command -v clang++-14 >/dev/null 2>&1 || need_apt+=(clang-14)
 [ -d /usr/lib/llvm-14/lib/clang/14.0.6/lib/linux ] || need_apt+=(libclang-rt-14-dev)
+# the C++ format check of .ci/run
+command -v clang-format-14 >/dev/null 2>&1 || need_apt+=(clang-format-14)
+# the AArch64 cross build of tools/cross-arm64.sh (NEON kernel under qemu-user)
+command -v aarch64-linux-gnu-g++ >/dev/null 2>&1 || need_apt+=(g++-aarch64-linux-gnu)
+command -v qemu-aarch64 >/dev/null 2>&1 || need_apt+=(qemu-user)
 if [ ${#need_apt[@]} -gt 0 ]; then
   if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "install-test-deps: apt-get install ${need_apt[*]}"
