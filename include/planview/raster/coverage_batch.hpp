@@ -2,56 +2,14 @@
 // buffer, on several threads (the coverage counterpart of batch.hpp's render_batch).
 #pragma once
 
-#include <algorithm>
-#include <atomic>
 #include <cstddef>
 #include <cstdint>
-#include <system_error>
-#include <thread>
 #include <vector>
 
 #include "planview/raster/batch.hpp"
 #include "planview/raster/coverage.hpp"
 
 namespace planview {
-namespace detail {
-
-/// The boxes of each frame in input order: order[start[f], start[f + 1]) are frame
-/// f's box indices (a stable counting sort by frame index).
-template <typename Index>
-void sort_boxes_by_frame(const Index* frame_index, std::size_t n, std::int64_t batch_size,
-                         std::vector<std::size_t>& start, std::vector<std::size_t>& order) {
-  start.assign(static_cast<std::size_t>(batch_size) + 1, 0);
-  order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) ++start[static_cast<std::size_t>(frame_index[i]) + 1];
-  for (std::int64_t f = 0; f < batch_size; ++f) start[f + 1] += start[f];
-  std::vector<std::size_t> next(start.begin(), start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) order[next[static_cast<std::size_t>(frame_index[i])]++] = i;
-}
-
-/// Runs frame(f) for f in [0, batch_size) on min(threads, batch_size) threads (this
-/// one included; 0: all hardware threads), each taking the next frame left.
-template <typename Frame>
-void for_each_frame(std::int64_t batch_size, int threads, Frame&& frame) {
-  std::atomic<std::int64_t> next_frame{0};
-  auto worker = [&] {
-    for (std::int64_t f; (f = next_frame.fetch_add(1, std::memory_order_relaxed)) < batch_size;) frame(f);
-  };
-  const int count = static_cast<int>(std::min<std::int64_t>(resolve_threads(threads), batch_size));
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(count > 0 ? count - 1 : 0));
-  for (int t = 1; t < count; ++t) {
-    try {
-      pool.emplace_back(worker);
-    } catch (const std::system_error&) {
-      break;  // no more threads to be had: the ones started (and this one) do the rest
-    }
-  }
-  worker();
-  for (std::thread& t : pool) t.join();
-}
-
-}  // namespace detail
 
 /// Renders batch_size anti-aliased frames into out (B x C x H x W, row-major): box i
 /// goes into frame frame_index[i], and each frame equals render_coverage of its own

@@ -56,6 +56,38 @@ void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t ro
 
 namespace avx2 {
 
+/// BoxSpans::row_span for four rows at a time (AVX2): the same operations in the same
+/// order as the scalar formulas, so the limits are bit-identical. Shared by the AVX2 and
+/// AVX-512 kernels, which differ only in how they store the spans.
+struct FourRowSpans {
+  __m256d l0, l1, h0, h1, k0, k1, cols, rv;
+
+  PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE FourRowSpans(const BoxSpans<double>& s, std::int64_t row_begin) {
+    l0 = _mm256_set1_pd(s.left[0]), l1 = _mm256_set1_pd(s.left[1]);
+    h0 = _mm256_set1_pd(s.right[0]), h1 = _mm256_set1_pd(s.right[1]);
+    k0 = _mm256_set1_pd(s.slope[0]), k1 = _mm256_set1_pd(s.slope[1]);
+    cols = _mm256_set1_pd(s.columns);
+    const double r0 = double(row_begin);
+    rv = _mm256_set_pd(r0 + 3.0, r0 + 2.0, r0 + 1.0, r0);
+  }
+
+  /// The column limits [b[k], e[k]) of the current four rows, clamped to [0, W].
+  PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE void limits(std::int32_t* b, std::int32_t* e) const {
+    const __m256d zero = _mm256_setzero_pd();
+    __m256d lo = _mm256_max_pd(_mm256_add_pd(l0, _mm256_mul_pd(k0, rv)), _mm256_add_pd(l1, _mm256_mul_pd(k1, rv)));
+    __m256d hi = _mm256_min_pd(_mm256_add_pd(h0, _mm256_mul_pd(k0, rv)), _mm256_add_pd(h1, _mm256_mul_pd(k1, rv)));
+    lo = _mm256_min_pd(_mm256_max_pd(lo, zero), cols);
+    hi = _mm256_max_pd(_mm256_min_pd(hi, cols), zero);
+    _mm_store_si128(reinterpret_cast<__m128i*>(b),
+                    _mm256_cvttpd_epi32(_mm256_round_pd(lo, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
+    _mm_store_si128(reinterpret_cast<__m128i*>(e),
+                    _mm256_cvttpd_epi32(_mm256_round_pd(hi, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
+  }
+
+  /// Moves on to the next four rows.
+  PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE void next() { rv = _mm256_add_pd(rv, _mm256_set1_pd(4.0)); }
+};
+
 /// 64 bytes 0xFF then 64 bytes 0: loadu(window_mask + 64 - n) and loadu(window_mask + 96 - n)
 /// are the masks of the first n bytes (0 <= n <= 64) of a 64-byte window's two halves.
 alignas(64) inline constexpr unsigned char window_mask[128] = {
@@ -85,23 +117,10 @@ template <typename Out>
 PLANVIEW_TARGET("avx2")
 void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t row_end, Out* channel, std::int64_t width,
               const ConstantBlock<Out>& block) {
-  const __m256d l0 = _mm256_set1_pd(s.left[0]), l1 = _mm256_set1_pd(s.left[1]);
-  const __m256d h0 = _mm256_set1_pd(s.right[0]), h1 = _mm256_set1_pd(s.right[1]);
-  const __m256d k0 = _mm256_set1_pd(s.slope[0]), k1 = _mm256_set1_pd(s.slope[1]);
-  const __m256d zero = _mm256_setzero_pd(), cols = _mm256_set1_pd(s.columns);
-  const __m256d step = _mm256_set1_pd(4.0);
-  const double r0 = double(row_begin);
-  __m256d rv = _mm256_set_pd(r0 + 3.0, r0 + 2.0, r0 + 1.0, r0);
+  FourRowSpans spans(s, row_begin);
   alignas(16) std::int32_t b[4], e[4];
-  for (std::int64_t r = row_begin; r < row_end; r += 4, rv = _mm256_add_pd(rv, step)) {
-    __m256d lo = _mm256_max_pd(_mm256_add_pd(l0, _mm256_mul_pd(k0, rv)), _mm256_add_pd(l1, _mm256_mul_pd(k1, rv)));
-    __m256d hi = _mm256_min_pd(_mm256_add_pd(h0, _mm256_mul_pd(k0, rv)), _mm256_add_pd(h1, _mm256_mul_pd(k1, rv)));
-    lo = _mm256_min_pd(_mm256_max_pd(lo, zero), cols);
-    hi = _mm256_max_pd(_mm256_min_pd(hi, cols), zero);
-    _mm_store_si128(reinterpret_cast<__m128i*>(b),
-                    _mm256_cvttpd_epi32(_mm256_round_pd(lo, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
-    _mm_store_si128(reinterpret_cast<__m128i*>(e),
-                    _mm256_cvttpd_epi32(_mm256_round_pd(hi, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
+  for (std::int64_t r = row_begin; r < row_end; r += 4, spans.next()) {
+    spans.limits(b, e);
     const int n = row_end - r < 4 ? int(row_end - r) : 4;
     if constexpr (sizeof(Out) == 1) {
       const __m256i value = _mm256_load_si256(reinterpret_cast<const __m256i*>(block.bytes));
@@ -138,25 +157,12 @@ template <typename Out>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t row_end, Out* channel, std::int64_t width,
               const ConstantBlock<Out>& block) {
-  const __m256d l0 = _mm256_set1_pd(s.left[0]), l1 = _mm256_set1_pd(s.left[1]);
-  const __m256d h0 = _mm256_set1_pd(s.right[0]), h1 = _mm256_set1_pd(s.right[1]);
-  const __m256d k0 = _mm256_set1_pd(s.slope[0]), k1 = _mm256_set1_pd(s.slope[1]);
-  const __m256d zero = _mm256_setzero_pd(), cols = _mm256_set1_pd(s.columns);
-  const __m256d step = _mm256_set1_pd(4.0);
-  const double r0 = double(row_begin);
-  __m256d rv = _mm256_set_pd(r0 + 3.0, r0 + 2.0, r0 + 1.0, r0);
+  avx2::FourRowSpans spans(s, row_begin);
   // 64 bytes of the value: the block repeated; every span starts on an element boundary.
   const __m512i value = _mm512_broadcast_i64x4(_mm256_load_si256(reinterpret_cast<const __m256i*>(block.bytes)));
   alignas(16) std::int32_t b[4], e[4];
-  for (std::int64_t r = row_begin; r < row_end; r += 4, rv = _mm256_add_pd(rv, step)) {
-    __m256d lo = _mm256_max_pd(_mm256_add_pd(l0, _mm256_mul_pd(k0, rv)), _mm256_add_pd(l1, _mm256_mul_pd(k1, rv)));
-    __m256d hi = _mm256_min_pd(_mm256_add_pd(h0, _mm256_mul_pd(k0, rv)), _mm256_add_pd(h1, _mm256_mul_pd(k1, rv)));
-    lo = _mm256_min_pd(_mm256_max_pd(lo, zero), cols);
-    hi = _mm256_max_pd(_mm256_min_pd(hi, cols), zero);
-    _mm_store_si128(reinterpret_cast<__m128i*>(b),
-                    _mm256_cvttpd_epi32(_mm256_round_pd(lo, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
-    _mm_store_si128(reinterpret_cast<__m128i*>(e),
-                    _mm256_cvttpd_epi32(_mm256_round_pd(hi, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
+  for (std::int64_t r = row_begin; r < row_end; r += 4, spans.next()) {
+    spans.limits(b, e);
     const int n = row_end - r < 4 ? int(row_end - r) : 4;
     for (int k = 0; k < n; ++k) {
       unsigned char* p = reinterpret_cast<unsigned char*>(channel + (r + k) * width + b[k]);
