@@ -164,7 +164,15 @@ def _loader(dataset, spec, args, sampler=None, shuffle=False, seed=0) -> DataLoa
         collate_fn=TimedCollate(spec),
         generator=generator,
         persistent_workers=args.num_workers > 0,  # not forked again every epoch
+        # Under torchrun the process group's gloo threads already run: a worker forked from
+        # this process could inherit a lock one of them holds. forkserver forks the workers
+        # from a clean server process instead.
+        multiprocessing_context="forkserver" if args.num_workers > 0 and _distributed() else None,
     )
+
+
+def _distributed() -> bool:
+    return int(os.environ.get("WORLD_SIZE", "1")) > 1
 
 
 def _inputs(batch: dict, variant: Variant):

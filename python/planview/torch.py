@@ -160,8 +160,8 @@ def render(
     if not isinstance(boxes, torch.Tensor) or boxes.dtype not in (torch.float32, torch.float64):
         raise TypeError("boxes: expected a float32 or float64 torch tensor")
     softness = float(softness)
-    if not (softness >= 0 and np.isfinite(softness)):
-        raise ValueError(f"softness: must be finite and >= 0, got {softness!r}")
+    if not ((softness == 0 or softness >= 1e-9) and np.isfinite(softness)):
+        raise ValueError(f"softness: must be 0 or finite and >= 1e-9 (metres), got {softness!r}")
     ids = _numpy_ids(classes, "classes")
     out: torch.Tensor = _Render.apply(boxes, ids, grid, int(num_classes), softness)
     return out

@@ -163,6 +163,13 @@ def test_bad_arguments():
         _core.render_soft(BOXES, CLASSES, GRID, 2, 0.0)
     with pytest.raises(ValueError, match="softness"):
         _core.render_grad(BOXES, CLASSES, GRID, 2, G, -1.0)
+    # Below 1e-9 m, 1 / softness and the sigmoids' slopes overflow (the fuzzer's 3e-319 gave NaN).
+    for tiny in (3e-319, 1e-300, 9.9e-10):
+        with pytest.raises(ValueError, match="softness"):
+            _core.render_grad(BOXES, CLASSES, GRID, 2, G, tiny)
+        with pytest.raises(ValueError, match="softness"):
+            _core.render_soft(BOXES, CLASSES, GRID, 2, tiny)
+    assert np.isfinite(_core.render_grad(BOXES, CLASSES, GRID, 2, G, 1e-9)).all()
     with pytest.raises(ValueError, match="grad_out"):
         _core.render_grad(BOXES, CLASSES, GRID, 2, G[:1])
     with pytest.raises(ValueError, match="classes"):

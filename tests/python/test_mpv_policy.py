@@ -211,8 +211,8 @@ def test_smoke_run_under_torchrun(tmp_path):
         pytest.skip("torch.distributed is not available")
     out = tmp_path / "table.md"
     cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node=2"]
-    cmd += ["-m", "examples.mpv_policy", "--smoke", "--out", str(out)]
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=240)
+    cmd += ["-m", "examples.mpv_policy", "--smoke", "--num-workers", "1", "--out", str(out)]
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=480)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert "rank 0 of 2: done" in proc.stdout and "rank 1 of 2: done" in proc.stdout
     assert "2 process(es)" in proc.stdout

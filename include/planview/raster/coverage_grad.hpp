@@ -179,14 +179,19 @@ void for_soft_pixels(const GradFrame& f, double tau, const PlanGrid<double>& gri
 
 }  // namespace detail
 
-/// Soft forward (softness tau > 0, metres): writes the C x H x W output (float or
+/// The smallest positive softness (metres): below it 1 / tau and the sigmoids' slopes
+/// overflow (a fuzzer found NaN gradients at tau = 3e-319), and it is far below any pixel.
+inline constexpr double min_softness = 1e-9;
+
+/// Soft forward (softness tau >= min_softness, metres): writes the C x H x W output (float or
 /// double), see the file comment for the value. Throws std::invalid_argument as
 /// check_render_args, or for a softness that is not finite and > 0.
 template <typename T, typename Class, typename Out>
 void render_soft(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid, int num_classes,
                  double softness, Out* out) {
   check_render_args(boxes_n5, classes, n, grid, num_classes);
-  if (!(softness > 0) || !std::isfinite(softness)) throw std::invalid_argument("softness: must be finite and > 0");
+  if (!(softness >= min_softness) || !std::isfinite(softness))
+    throw std::invalid_argument("softness: must be finite and >= 1e-9 (metres)");
   if (grid.ego_heading != T(0)) {  // turn the boxes into one temporary buffer (views.hpp)
     const detail::TurnedBoxes<T> turned(boxes_n5, n, grid);
     render_soft(turned.data(), classes, n, turned.grid, num_classes, softness, out);
@@ -322,7 +327,8 @@ template <typename T, typename Class>
 void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid, int num_classes,
                  const double* grad_out, double softness, double* grad_boxes) {
   check_render_args(boxes_n5, classes, n, grid, num_classes);
-  if (!(softness >= 0) || !std::isfinite(softness)) throw std::invalid_argument("softness: must be finite and >= 0");
+  if (!(softness == 0 || softness >= min_softness) || !std::isfinite(softness))
+    throw std::invalid_argument("softness: must be 0 or finite and >= 1e-9 (metres)");
   if (grid.ego_heading != T(0)) {
     // The gradient at the turned boxes (one temporary buffer, views.hpp), chain-ruled
     // back to the boxes as given: d/dx, d/dy by R(heading)^T, the rest unchanged.
