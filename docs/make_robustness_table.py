@@ -295,6 +295,7 @@ for about 10 minutes instead (libFuzzer with ASan and UBSan, clang 14, `-O1`, on
 | `fuzz_render` | 60 s + 540 s | 26,800 + 830,218 | one failure: on a grid of 12 columns over 7.2e-308 m (pixels 6e-309 m wide) and 51 rows over 404 m, `render_coverage` gave 0 to pixels whose centre a box contains, because the grid is ~7e310 pixel widths tall and the pixel units overflowed. Fixed in `PlanGrid::validate` (the same bug was found in parallel on main, whose fix, refusing pixels more than 1e6 times longer than wide, is the one kept); the input is `fuzz/regressions/render/subnormal-pixel-width-coverage`, tested in `tests/cpp/test_size_limits.cpp` and `tests/python/test_limits.py`. The 540 s after the fix found nothing. |
 | `fuzz_front_depth` | 600 s | 5,170,078 | no failure |
 | `fuzz_layers` | 600 s | 1,947,791 | no failure |
+| `fuzz_metrics_geometry` (added after the campaign: `depth_errors`, `orientation_score`, `dimension_score`, `perplexity`, `wrap_angle`, `compose_yaw`, `angle_difference`, `Camera`, `Box::corners`) | 30 s + 45 s | 4,352 + 352,263 | no failure of the library (the first run stopped at the harness's own uncaught `Camera` exception for a NaN principal point, which the harness now expects) |
 | `fuzz_batch_grad` (added after the campaign: `render_batch`, `render_coverage_batch`, `PlanGrid` headings, `render_soft`, `render_grad`) | 60 s + 60 s | 29,270 + 442,165 | one failure: a softness of 3e-319 m (denormal) made 1 / softness infinite and every gradient NaN. Fixed: softness must be 0 or at least 1e-9 m (`min_softness`), checked by `render_soft`, `render_grad` and `planview.torch.render`; the input is `fuzz/regressions/batch_grad/denormal-softness`, tested in `tests/python/test_diff_render.py`. The 60 s after the fix found nothing. |
 
 New corpus entries, minimized with `-merge=1` against the committed corpus and kept because they are
@@ -334,7 +335,8 @@ def main() -> None:
         "(filled with 7 before each call) is untouched. In C++ the same checks throw\n"
         "`std::invalid_argument` (`check_render_args`, `PlanGrid::validate`, `check_values`, ...) before any\n"
         "write. Beyond this table, `fuzz/` runs libFuzzer with ASan and UBSan on the rasterizers, the\n"
-        "batch renderers, grid headings, the differentiable render and its gradient, the\n"
+        "batch renderers, grid headings, the differentiable render and its gradient, the metrics and the\n"
+        "monocular geometry, the\n"
         "front-view depth map and the map layers (NaN, infinities, denormals, 1e300, -0.0, empty and inverted\n"
         "grids, repeated and collinear vertices, u1 < u0) in every CI run, and the C++ and Python test suites\n"
         "also run under ASan and UBSan (`tools/sanitizers.sh`).\n\n"

@@ -1,0 +1,81 @@
+// libFuzzer target: the metrics (metrics.hpp) and the monocular geometry (angles.hpp,
+// camera.hpp, box.hpp) on arbitrary doubles: NaN, infinities, denormals, 1e300, -0.0.
+// Oracles: no crash, no sanitizer report; inputs refused with std::invalid_argument
+// only; accepted metrics in their ranges (accuracies, orientation and dimension scores
+// in [0, 1], perplexity finite and >= 0); wrapped angles in [0, 2 pi) for finite input.
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+#include "fuzz_input.hpp"
+#include "planview/planview.hpp"
+
+namespace {
+
+bool in_unit(double v) { return v >= 0.0 && v <= 1.0; }
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  planview_fuzz::Input in(data, size);
+  const std::size_t n = static_cast<std::size_t>(in.in_range(0, 12));
+  std::vector<double> a(3 * n), b(3 * n);
+  for (std::size_t i = 0; i < 3 * n; ++i) {
+    a[i] = in.any_double(40);
+    b[i] = in.any_double(40);
+  }
+
+  try {
+    const auto e = planview::depth_errors(a.data(), b.data(), n);
+    if (!(in_unit(e.a1) && in_unit(e.a2) && in_unit(e.a3))) __builtin_trap();
+    if (!(e.a1 <= e.a2 && e.a2 <= e.a3)) __builtin_trap();  // thresholds 1.25 < 1.25^2 < 1.25^3
+    if (!(e.abs_rel >= 0 && e.sq_rel >= 0 && e.rmse >= 0 && e.rmse_log >= 0)) __builtin_trap();
+  } catch (const std::invalid_argument&) {
+  }
+  try {
+    if (!in_unit(planview::orientation_score(a.data(), b.data(), n))) __builtin_trap();
+  } catch (const std::invalid_argument&) {
+  }
+  try {
+    if (!in_unit(planview::dimension_score(a.data(), b.data(), n))) __builtin_trap();
+  } catch (const std::invalid_argument&) {
+  }
+  {
+    const std::size_t k = static_cast<std::size_t>(in.in_range(0, 4));
+    std::vector<double> logits(n * k);
+    for (double& v : logits) v = in.any_double(200);
+    std::vector<std::int64_t> targets(n);
+    for (std::int64_t& t : targets) t = (in.byte() & 7) == 0 ? std::int64_t(in.raw_int32()) : in.in_range(0, 3);
+    try {
+      const double p = planview::perplexity(logits.data(), n, k, targets.data());
+      if (!(std::isfinite(p) && p >= 0)) __builtin_trap();
+    } catch (const std::invalid_argument&) {
+    }
+  }
+
+  // Geometry: pure functions of their arguments (NaN in, NaN out), no preconditions.
+  const double yaw = in.any_double(8), x = in.any_double(40), f = in.any_double(40), depth = in.any_double(40);
+  const double wrapped = planview::wrap_angle(yaw);
+  if (std::isfinite(yaw) && !(wrapped >= 0 && wrapped < planview::two_pi_v<double>)) __builtin_trap();
+  if (!std::isfinite(yaw) && !std::isnan(wrapped)) __builtin_trap();
+  const double composed = planview::compose_yaw(yaw, x, f);
+  if (std::isfinite(yaw) && std::isfinite(x) && std::isfinite(f) && f > 0 &&
+      !(composed >= 0 && composed < planview::two_pi_v<double>))
+    __builtin_trap();
+  const double d = planview::angle_difference(yaw, x);
+  if (std::isfinite(yaw - x) && !(d > -planview::pi_v<double> - 1e-12 && d <= planview::pi_v<double>)) __builtin_trap();
+  try {  // a Camera refuses f that is not finite and > 0, and a non-finite principal point
+    const planview::Camera<double> cam(f, x, 0.0);
+    const auto p = cam.plan_position(yaw, depth);
+    if (std::isfinite(yaw) && std::isfinite(depth) && std::isfinite(depth * (yaw - x) / f) && !std::isfinite(p.x()))
+      __builtin_trap();
+    if (!(std::isfinite(f) && f > 0 && std::isfinite(x))) __builtin_trap();  // accepted only when valid
+  } catch (const std::invalid_argument&) {
+    if (std::isfinite(f) && f > 0 && std::isfinite(x)) __builtin_trap();  // refused only when invalid
+  }
+  const planview::Box<double> box{x, depth, yaw, std::fabs(f), std::fabs(x)};
+  const auto corners = box.corners();
+  (void)corners;
+  return 0;
+}
