@@ -11,33 +11,13 @@
 #include <stdexcept>
 #include <vector>
 
+#include "fuzz_buffer.hpp"
 #include "fuzz_input.hpp"
 #include "planview/planview.hpp"
 #include "planview/raster/coverage_batch.hpp"
 #include "planview/raster/coverage_grad.hpp"
 
-namespace {
-
-constexpr std::size_t guard = 64;
-constexpr std::uint8_t sentinel = 0xA5;
-
-template <typename Out>
-struct Buffer {
-  std::vector<unsigned char> bytes;
-  explicit Buffer(std::size_t n) : bytes(2 * guard + n * sizeof(Out), sentinel) {}
-  Out* data() { return reinterpret_cast<Out*>(bytes.data() + guard); }
-  void check_guards() const {
-    for (std::size_t i = 0; i < guard; ++i)
-      if (bytes[i] != sentinel || bytes[bytes.size() - 1 - i] != sentinel) __builtin_trap();
-  }
-  bool untouched() const {
-    for (unsigned char b : bytes)
-      if (b != sentinel) return false;
-    return true;
-  }
-};
-
-}  // namespace
+using planview_fuzz::Buffer;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   planview_fuzz::Input in(data, size);

@@ -20,10 +20,15 @@ using planview::bench::Scene;
 /// learn it.
 constexpr std::uint64_t scenes_per_benchmark = 16;
 
-template <typename Out>
-void bm_render(benchmark::State& state, Scene (*make)(std::uint64_t), SimdBackend backend) {
+std::vector<Scene> make_scenes(Scene (*make)(std::uint64_t)) {
   std::vector<Scene> scenes;
   for (std::uint64_t seed = 1; seed <= scenes_per_benchmark; ++seed) scenes.push_back(make(seed));
+  return scenes;
+}
+
+template <typename Out>
+void bm_render(benchmark::State& state, Scene (*make)(std::uint64_t), SimdBackend backend) {
+  const std::vector<Scene> scenes = make_scenes(make);
   const Scene& first = scenes[0];
   std::vector<Out> out(static_cast<std::size_t>(first.grid.num_pixels() * first.num_classes));
   std::size_t k = 0;
@@ -51,8 +56,7 @@ void bm_memset(benchmark::State& state, Scene (*make)(std::uint64_t)) {
 
 template <typename Out>
 void bm_coverage(benchmark::State& state, Scene (*make)(std::uint64_t)) {
-  std::vector<Scene> scenes;
-  for (std::uint64_t seed = 1; seed <= scenes_per_benchmark; ++seed) scenes.push_back(make(seed));
+  const std::vector<Scene> scenes = make_scenes(make);
   const Scene& first = scenes[0];
   std::vector<Out> out(static_cast<std::size_t>(first.grid.num_pixels() * first.num_classes));
   std::size_t k = 0;
