@@ -64,14 +64,25 @@ ArrayD render_grad_impl(py::handle boxes, py::handle classes, const PlanGrid<dou
   ArrayD b = diff_boxes(boxes);
   const py::ssize_t n = b.shape(0);
   ArrayI ids = diff_classes(classes, n);
-  ArrayD g = as_float64(grad_out, "grad_out");
+  // A float32 grad_out (what torch hands a float32 render) is read in place; anything
+  // else is converted to float64 once.
+  py::array g_any = py::array::ensure(grad_out);
+  if (!g_any) PyErr_Clear();
+  using ArrayF = py::array_t<float, py::array::c_style>;
+  const bool in_place_f32 = g_any && ArrayF::check_(g_any);
+  ArrayF g32 = in_place_f32 ? py::reinterpret_borrow<ArrayF>(g_any) : ArrayF();
+  ArrayD g64 = in_place_f32 ? ArrayD() : as_float64(grad_out, "grad_out");
+  const py::array& g = in_place_f32 ? static_cast<const py::array&>(g32) : static_cast<const py::array&>(g64);
   if (g.ndim() != 3 || g.shape(0) != num_classes || g.shape(1) != grid.height || g.shape(2) != grid.width)
     throw py::value_error("grad_out: expected shape " + shape_text({num_classes, grid.height, grid.width}));
   ArrayD result(std::vector<py::ssize_t>{n, 5});
   double* dst = result.mutable_data();
   {
     py::gil_scoped_release release;
-    render_grad(b.data(), ids.data(), std::size_t(n), grid, num_classes, g.data(), softness, dst);
+    if (in_place_f32)
+      render_grad(b.data(), ids.data(), std::size_t(n), grid, num_classes, g32.data(), softness, dst);
+    else
+      render_grad(b.data(), ids.data(), std::size_t(n), grid, num_classes, g64.data(), softness, dst);
   }
   return result;
 }
@@ -103,7 +114,8 @@ void bind_diff(py::module_& m) {
       py::arg("softness") = 0.0,
       "The (N, 5) float64 gradient dL/d(x, y, yaw, length, width) of L = sum(grad_out * image).\n\n"
       "image is render(mode='coverage') for softness 0 (exact boundary integrals along the edges) or\n"
-      "render_soft(softness) for softness > 0; grad_out has shape (num_classes, H, W). The gradient is that\n"
+      "render_soft(softness) for softness > 0; grad_out has shape (num_classes, H, W), any real dtype (a\n"
+      "C-contiguous float32 array is read in place, others are converted to float64). The gradient is that\n"
       "of the saturated per-class sum min(1, S) of the boxes' values: pixels with S > 1 pass none.\n"
       "The GIL is released.");
 }

@@ -582,6 +582,7 @@ def render_grad(
     """The (N, 5) float64 gradient dL/d(x, y, yaw, length, width) of L = sum(grad_out * image).
 
     image is render(mode='coverage') for softness 0 (exact boundary integrals along the edges) or
-    render_soft(softness) for softness > 0; grad_out has shape (num_classes, H, W). The gradient is that
+    render_soft(softness) for softness > 0; grad_out has shape (num_classes, H, W), any real dtype (a
+    C-contiguous float32 array is read in place, others are converted to float64). The gradient is that
     of the saturated per-class sum min(1, S) of the boxes' values: pixels with S > 1 pass none.
     The GIL is released."""

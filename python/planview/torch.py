@@ -129,8 +129,11 @@ class _Render(torch.autograd.Function):
     def backward(ctx: Any, grad_out: torch.Tensor) -> tuple[torch.Tensor | None, None, None, None, None]:
         (boxes,) = ctx.saved_tensors
         b, classes, grid, num_classes, softness = ctx.args
-        g = grad_out.detach().cpu().numpy().astype(np.float64, copy=False)
-        grad = _core.render_grad(b, classes, grid, num_classes, g, softness)
+        g = grad_out.detach().cpu()
+        if g.dtype not in (torch.float32, torch.float64):
+            g = g.to(torch.float64)
+        # float32 and float64 cross at zero copy; the C++ gradient reads either in place.
+        grad = _core.render_grad(b, classes, grid, num_classes, g.contiguous().numpy(), softness)
         return torch.from_numpy(grad).to(dtype=boxes.dtype, device=boxes.device), None, None, None, None
 
 

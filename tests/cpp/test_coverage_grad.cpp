@@ -133,3 +133,27 @@ TEST_CASE("render_grad of overlapping boxes: saturated pixels pass no gradient",
     }
   }
 }
+
+TEST_CASE("render_grad reads a float upstream gradient as the same values in double", "[coverage_grad]") {
+  // Overlapping boxes of one class (the masked path) and a box of another: a float G and
+  // the double G holding exactly its values give the same gradient, bit for bit.
+  const std::vector<double> three = {1.13, 4.62, -0.61, 4.17, 3.41, 0.37, 4.11, 0.43,
+                                     3.71, 1.93, 0.31,  2.13, 0.41, 2.33, 1.07};
+  const std::vector<std::int64_t> ids = {0, 0, 1};
+  std::mt19937 rng(5);
+  std::normal_distribution<float> normal;
+  std::vector<float> Gf(static_cast<std::size_t>(2 * grid.num_pixels()));
+  for (float& v : Gf) v = normal(rng);
+  const std::vector<double> Gd(Gf.begin(), Gf.end());
+  for (double softness : {0.0, 0.3}) {
+    std::vector<double> from_float(15), from_double(15);
+    planview::render_grad(three.data(), ids.data(), 3, grid, 2, Gf.data(), softness, from_float.data());
+    planview::render_grad(three.data(), ids.data(), 3, grid, 2, Gd.data(), softness, from_double.data());
+    CHECK(from_float == from_double);
+    PlanGrid<float> grid_f(12, 14, -3.0f, 4.0f, 0.0f, 9.0f);
+    const std::vector<float> three_f(three.begin(), three.end());
+    std::vector<double> float_boxes(15);
+    planview::render_grad(three_f.data(), ids.data(), 3, grid_f, 2, Gf.data(), softness, float_boxes.data());
+    for (double v : float_boxes) CHECK(std::isfinite(v));
+  }
+}

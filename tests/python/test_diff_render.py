@@ -106,6 +106,23 @@ def test_clamped_gradient_of_overlapping_boxes_matches_central_differences(softn
     np.testing.assert_allclose(grad, fd, rtol=1e-6, atol=1e-6)
 
 
+@pytest.mark.parametrize("softness", [0.0, 0.3])
+def test_float32_upstream_gradient_is_read_as_its_values(softness):
+    """A float32 grad_out (read in place, C-contiguous, or converted, strided) gives the gradient of
+    the float64 array holding the same values, bit for bit."""
+    rng = np.random.default_rng(9)
+    G32 = rng.standard_normal((2, GRID.height, GRID.width)).astype(np.float32)
+    expected = _core.render_grad(OVERLAPPING, OVERLAPPING_CLASSES, GRID, 2, G32.astype(np.float64), softness)
+    np.testing.assert_array_equal(
+        _core.render_grad(OVERLAPPING, OVERLAPPING_CLASSES, GRID, 2, G32, softness), expected
+    )
+    strided = np.empty((2, GRID.height, 2 * GRID.width), np.float32)[:, :, ::2]
+    strided[...] = G32
+    np.testing.assert_array_equal(
+        _core.render_grad(OVERLAPPING, OVERLAPPING_CLASSES, GRID, 2, strided, softness), expected
+    )
+
+
 def test_a_box_inside_another_of_its_class_gets_no_gradient():
     """Box 2 lies wholly inside box 1 (same class), more than a pixel from its edges: every pixel it
     touches is covered by box 1 entirely, so the image does not depend on it, its gradient is 0, and

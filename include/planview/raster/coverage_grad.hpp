@@ -32,6 +32,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include "planview/detail/config.hpp"
@@ -63,12 +64,31 @@ struct GradFrame {
   double py(double s, double t) const { return y + sn * s + cs * t; }
 };
 
+/// The parameters lambda in (lo, hi) at which a + lambda * d crosses an integer,
+/// appended to out in increasing order (d != 0, e0 = a + lo * d, e1 = a + hi * d).
+inline void integer_crossings(double a, double d, double lo, double hi, std::vector<double>& out) {
+  const double e0 = a + lo * d, e1 = a + hi * d;
+  const std::size_t first = out.size();
+  const double emin = std::min(e0, e1), emax = std::max(e0, e1);
+  for (double k = std::floor(emin) + 1; k < emax; k += 1) {
+    const double l = (k - a) / d;
+    if (l > lo && l < hi) out.push_back(l);
+  }
+  // k runs upwards: lambda increases with k for d > 0 and decreases for d < 0. Rounding
+  // can leave neighbours out of order by an ulp; the merge below tolerates that.
+  if (d < 0) std::reverse(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+}
+
 /// Integrals along the segment (X0, Y0) -> (X1, Y1) in metres of g and of g * tau,
-/// tau linear from tau0 to tau1 along it; g is channel `plane` (H x W) of the grid,
-/// or its rows from row0 on when row0 > 0 (pixel (r, c) at plane[(r - row0) * W + c]).
-inline void edge_integrals(double X0, double Y0, double X1, double Y1, double tau0, double tau1, const double* plane,
-                           const PlanGrid<double>& grid, std::vector<double>& lambdas, double& i0, double& i1,
-                           std::int64_t row0 = 0) {
+/// tau linear from tau0 to tau1 along it; g is channel `plane` (H x W, float or
+/// double) of the grid, or its rows from row0 on when row0 > 0 (pixel (r, c) at
+/// plane[(r - row0) * W + c]). The edge is cut at its column and row crossings (two
+/// increasing sequences, merged in O(crossings)); each piece reads the pixel under
+/// its midpoint.
+template <typename GT>
+void edge_integrals(double X0, double Y0, double X1, double Y1, double tau0, double tau1, const GT* plane,
+                    const PlanGrid<double>& grid, std::vector<double>& lambdas, double& i0, double& i1,
+                    std::int64_t row0 = 0) {
   i0 = i1 = 0;
   const double sx = grid.pixel_width(), sy = grid.pixel_height();
   const double W = double(grid.width), H = double(grid.height);
@@ -95,33 +115,39 @@ inline void edge_integrals(double X0, double Y0, double X1, double Y1, double ta
   clip(dv, H - v0);
   if (!(hi > lo)) return;
   lambdas.clear();
-  lambdas.push_back(lo);
-  lambdas.push_back(hi);
-  auto crossings = [&](double a0, double d) {
-    if (d == 0) return;
-    const double e0 = a0 + lo * d, e1 = a0 + hi * d;
-    const double emin = std::min(e0, e1), emax = std::max(e0, e1);
-    for (double k = std::floor(emin) + 1; k < emax; k += 1) {
-      const double l = (k - a0) / d;
-      if (l > lo && l < hi) lambdas.push_back(l);
+  if (du != 0) integer_crossings(u0, du, lo, hi, lambdas);
+  const std::size_t nu = lambdas.size();
+  if (dv != 0) integer_crossings(v0, dv, lo, hi, lambdas);
+  const std::size_t nv = lambdas.size() - nu;
+  const double* cu = lambdas.data();
+  const double* cv = lambdas.data() + nu;
+  std::size_t iu = 0, iv = 0;
+  double a = lo;
+  const double width_max = double(grid.width - 1), height_max = double(grid.height - 1);
+  for (;;) {
+    // The next cut: the smaller of the two sequences' heads, or hi after both.
+    double b;
+    if (iu < nu && (iv >= nv || cu[iu] <= cv[iv]))
+      b = cu[iu++];
+    else if (iv < nv)
+      b = cv[iv++];
+    else
+      b = hi;
+    if (b > a) {
+      const double m = 0.5 * (a + b);
+      // u0 + m du and v0 + m dv lie in [0, W] x [0, H] up to rounding: clamp, then truncate (= floor).
+      const double uc = std::min(std::max(u0 + m * du, 0.0), width_max);
+      const double vc = std::min(std::max(v0 + m * dv, 0.0), height_max);
+      const std::int64_t c = static_cast<std::int64_t>(uc), r = static_cast<std::int64_t>(vc);
+      const double g = double(plane[(r - row0) * grid.width + c]);
+      if (g != 0) {
+        const double piece = (b - a) * len * g;
+        i0 += piece;
+        i1 += piece * (tau0 + m * (tau1 - tau0));
+      }
+      a = b;
     }
-  };
-  crossings(u0, du);
-  crossings(v0, dv);
-  std::sort(lambdas.begin(), lambdas.end());
-  for (std::size_t j = 0; j + 1 < lambdas.size(); ++j) {
-    const double a = lambdas[j], b = lambdas[j + 1];
-    if (!(b > a)) continue;
-    const double m = 0.5 * (a + b);
-    const std::int64_t c =
-        std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(std::floor(u0 + m * du)), 0), grid.width - 1);
-    const std::int64_t r =
-        std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(std::floor(v0 + m * dv)), 0), grid.height - 1);
-    const double g = plane[(r - row0) * grid.width + c];
-    if (g == 0) continue;
-    const double piece = (b - a) * len * g;
-    i0 += piece;
-    i1 += piece * (tau0 + m * (tau1 - tau0));
+    if (b == hi && iu >= nu && iv >= nv) break;
   }
 }
 
@@ -280,30 +306,46 @@ inline SoftWindow gradient_window(const GradFrame& f, double tau, const PlanGrid
 /// reads none). With the margin of mark_overlapping_boxes (a pixel diagonal beyond
 /// the soft cutoff, on each box), every box that reaches a pixel box i reads is marked too, so S
 /// there is the whole sum; an unmarked box shares no pixel with another box of its
-/// class, and its S never exceeds 1.
-template <typename T, typename Class>
-void mask_saturated(const T* boxes_n5, const Class* classes, std::size_t n, std::size_t i, const CoverageGrid& cg,
+/// class, and its S never exceeds 1. S is rendered only where the window of another
+/// marked box meets w: elsewhere box i alone reaches the pixel and S <= 1. Returns
+/// false (local untouched) when no other box reaches w: then G itself is the answer.
+template <typename T, typename Class, typename GT>
+bool mask_saturated(const T* boxes_n5, const Class* classes, std::size_t n, std::size_t i, const CoverageGrid& cg,
                     const PlanGrid<double>& g, double tau, const std::vector<char>& flag,
-                    const std::vector<SoftWindow>& windows, const double* G, std::vector<double>& sum,
-                    std::vector<double>& local) {
+                    const std::vector<SoftWindow>& windows, const GT* G, std::vector<double>& sum,
+                    std::vector<GT>& local) {
   const SoftWindow w = windows[i];
-  const std::int64_t ww = w.c1 - w.c0;
-  if (w.r1 <= w.r0 || ww <= 0) return;
-  sum.assign(static_cast<std::size_t>((w.r1 - w.r0) * ww), 0.0);
+  if (w.r1 <= w.r0 || w.c1 <= w.c0) return false;
+  // s: the bounding rectangle of w's intersections with the other marked boxes' windows.
+  SoftWindow s{w.r1, w.r0, w.c1, w.c0};
+  for (std::size_t j = 0; j < n; ++j) {
+    if (j == i || !flag[j] || classes[j] != classes[i]) continue;
+    const SoftWindow& v = windows[j];  // contains every pixel box j reaches
+    const std::int64_t r0 = std::max(v.r0, w.r0), r1 = std::min(v.r1, w.r1);
+    const std::int64_t c0 = std::max(v.c0, w.c0), c1 = std::min(v.c1, w.c1);
+    if (r1 <= r0 || c1 <= c0) continue;
+    s.r0 = std::min(s.r0, r0);
+    s.r1 = std::max(s.r1, r1);
+    s.c0 = std::min(s.c0, c0);
+    s.c1 = std::max(s.c1, c1);
+  }
+  if (s.r1 <= s.r0 || s.c1 <= s.c0) return false;
+  const std::int64_t sw = s.c1 - s.c0;
+  sum.assign(static_cast<std::size_t>((s.r1 - s.r0) * sw), 0.0);
   for (std::size_t j = 0; j < n; ++j) {
     if (!flag[j] || classes[j] != classes[i]) continue;
-    const SoftWindow& v = windows[j];  // contains every pixel box j reaches
-    if (v.r1 <= w.r0 || v.r0 >= w.r1 || v.c1 <= w.c0 || v.c0 >= w.c1) continue;
+    const SoftWindow& v = windows[j];
+    if (v.r1 <= s.r0 || v.r0 >= s.r1 || v.c1 <= s.c0 || v.c0 >= s.c1) continue;
     if (tau == 0) {
       const CoverageQuad q = setup_coverage_quad(coverage_box_at(boxes_n5, j), cg);
-      if (!q.empty()) draw_coverage_rows(q, w.r0, w.r1, w.c0, w.c1, sum.data(), ww, w.r0, w.c0, CombinePlainSum{});
+      if (!q.empty()) draw_coverage_rows(q, s.r0, s.r1, s.c0, s.c1, sum.data(), sw, s.r0, s.c0, CombinePlainSum{});
     } else {
       const GradFrame f(boxes_n5 + 5 * j);
       const double inv = 1 / tau;
-      for_soft_pixels_within(f, tau, g, w, [&](std::int64_t r, std::int64_t c, double s, double t) {
-        sum[static_cast<std::size_t>((r - w.r0) * ww + (c - w.c0))] +=
-            sigmoid((f.hw - s) * inv) * sigmoid((f.hw + s) * inv) * sigmoid((f.hl - t) * inv) *
-            sigmoid((f.hl + t) * inv);
+      for_soft_pixels_within(f, tau, g, s, [&](std::int64_t r, std::int64_t c, double ps, double pt) {
+        sum[static_cast<std::size_t>((r - s.r0) * sw + (c - s.c0))] +=
+            sigmoid((f.hw - ps) * inv) * sigmoid((f.hw + ps) * inv) * sigmoid((f.hl - pt) * inv) *
+            sigmoid((f.hl + pt) * inv);
       });
     }
   }
@@ -311,21 +353,27 @@ void mask_saturated(const T* boxes_n5, const Class* classes, std::size_t n, std:
   if (local.size() < static_cast<std::size_t>((w.r1 - w.r0) * g.width))
     local.resize(static_cast<std::size_t>((w.r1 - w.r0) * g.width));
   for (std::int64_t r = w.r0; r < w.r1; ++r)
-    for (std::int64_t c = w.c0; c < w.c1; ++c)
-      local[static_cast<std::size_t>((r - w.r0) * g.width + c)] =
-          sum[static_cast<std::size_t>((r - w.r0) * ww + (c - w.c0))] > 1 ? 0.0 : G[base + r * g.width + c];
+    std::copy(G + base + r * g.width + w.c0, G + base + r * g.width + w.c1,
+              local.begin() + static_cast<std::ptrdiff_t>((r - w.r0) * g.width + w.c0));
+  for (std::int64_t r = s.r0; r < s.r1; ++r)
+    for (std::int64_t c = s.c0; c < s.c1; ++c)
+      if (sum[static_cast<std::size_t>((r - s.r0) * sw + (c - s.c0))] > 1)
+        local[static_cast<std::size_t>((r - w.r0) * g.width + c)] = GT(0);
+  return true;
 }
 
 }  // namespace detail
 
 /// The gradient (N x 5, rows dL/d(x, y, yaw, length, width)) of L = sum G * value,
 /// value the exact coverage (softness 0) or the soft render (softness > 0); G is
-/// C x H x W. Pixels where the class's unsaturated sum exceeds 1 pass no gradient
-/// (see the file comment); finding them costs, for each box that may overlap another
-/// of its class, a render of those boxes around it.
-template <typename T, typename Class>
+/// C x H x W, float or double (read as double). Pixels where the class's unsaturated
+/// sum exceeds 1 pass no gradient (see the file comment); finding them costs, for each
+/// box that may overlap another of its class, a render of those boxes where their
+/// windows meet. The softness-0 cost is O(perimeter in pixels) per box otherwise.
+template <typename T, typename Class, typename GT>
 void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const PlanGrid<T>& grid, int num_classes,
-                 const double* grad_out, double softness, double* grad_boxes) {
+                 const GT* grad_out, double softness, double* grad_boxes) {
+  static_assert(std::is_same<GT, float>::value || std::is_same<GT, double>::value, "grad_out is float or double");
   check_render_args(boxes_n5, classes, n, grid, num_classes);
   if (!(softness == 0 || softness >= min_softness) || !std::isfinite(softness))
     throw std::invalid_argument("softness: must be 0 or finite and >= 1e-9 (metres)");
@@ -344,7 +392,8 @@ void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const P
   // another of its class reads a masked copy of G around itself.
   std::vector<char> overlapping;
   std::vector<detail::SoftWindow> windows;
-  std::vector<double> sum, local;
+  std::vector<double> sum;
+  std::vector<GT> local;
   const detail::CoverageGrid cg(grid);
   const double margin = soft_cutoff * softness * std::sqrt(2.0) + std::hypot(g.pixel_width(), g.pixel_height());
   const bool any_overlap = detail::mark_overlapping_boxes(boxes_n5, classes, n, margin, overlapping);
@@ -355,10 +404,10 @@ void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const P
   }
   for (std::size_t i = 0; i < n; ++i) {
     const detail::GradFrame f(boxes_n5 + 5 * i);
-    const double* G = grad_out + std::int64_t(classes[i]) * plane;
+    const GT* G = grad_out + std::int64_t(classes[i]) * plane;
     std::int64_t row0 = 0;  // G holds rows from row0 on
-    if (any_overlap && overlapping[i]) {
-      detail::mask_saturated(boxes_n5, classes, n, i, cg, g, softness, overlapping, windows, grad_out, sum, local);
+    if (any_overlap && overlapping[i] &&
+        detail::mask_saturated(boxes_n5, classes, n, i, cg, g, softness, overlapping, windows, grad_out, sum, local)) {
       G = local.data();
       row0 = windows[i].r0;
     }
@@ -391,7 +440,7 @@ void render_grad(const T* boxes_n5, const Class* classes, std::size_t n, const P
       const double inv = 1 / softness;
       double ds_x = 0, dt_x = 0, dyaw = 0, dhw = 0, dhl = 0;  // dL/ds and dL/dt summed, and the rest
       detail::for_soft_pixels(f, softness, g, [&](std::int64_t r, std::int64_t c, double s, double t) {
-        const double Gp = G[(r - row0) * g.width + c];
+        const double Gp = double(G[(r - row0) * g.width + c]);
         if (Gp == 0) return;
         const double zr = (f.hw - s) * inv, zl = (f.hw + s) * inv, zf = (f.hl - t) * inv, zb = (f.hl + t) * inv;
         const double v = detail::sigmoid(zr) * detail::sigmoid(zl) * detail::sigmoid(zf) * detail::sigmoid(zb);
