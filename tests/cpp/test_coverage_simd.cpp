@@ -2,8 +2,8 @@
 // (coverage_box.hpp), bit for bit, on thousands of random scenes (raster_helpers.hpp:
 // slivers, sub-pixel boxes, boxes on pixel centres and grid edges, boxes larger than
 // the grid, axis-aligned and nearly aligned yaws): through render_coverage under every
-// supported backend (set_simd_backend), and the AVX2 kernels directly for float and
-// double outputs too (which the dispatcher leaves to the scalar kernels).
+// supported backend (set_simd_backend), and the AVX2 and AVX-512 kernels directly for
+// float and double outputs too (which the dispatcher leaves to the scalar kernels).
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -73,10 +73,11 @@ void check_backends_match_scalar(std::uint64_t seed, int scenes) {
 }
 
 #if PLANVIEW_X86_SIMD
-/// The AVX2 kernels called directly (every output type), against the scalar kernels.
-template <typename Out>
-void check_avx2_kernels_match_scalar(std::uint64_t seed, int scenes) {
-  if (int(planview::best_simd_backend()) < int(planview::SimdBackend::avx2)) return;
+/// A SIMD kernel set called directly (every output type), against the scalar kernels;
+/// `needs` is the backend the CPU must support.
+template <typename Out, typename Kernels>
+void check_kernels_match_scalar(planview::SimdBackend needs, std::uint64_t seed, int scenes) {
+  if (!planview::simd_backend_supported(needs)) return;
   std::mt19937_64 rng(seed);
   int differing = 0;
   for (int t = 0; t < scenes; ++t) {
@@ -94,10 +95,10 @@ void check_avx2_kernels_match_scalar(std::uint64_t seed, int scenes) {
     };
     if (t % 2) {
       draw(planview::detail::ScalarCoverageKernels{}, planview::detail::CombineMax{}, expected);
-      draw(planview::detail::Avx2CoverageKernels{}, planview::detail::CombineMax{}, got);
+      draw(Kernels{}, planview::detail::CombineMax{}, got);
     } else {
       draw(planview::detail::ScalarCoverageKernels{}, planview::detail::CombineSum{}, expected);
-      draw(planview::detail::Avx2CoverageKernels{}, planview::detail::CombineSum{}, got);
+      draw(Kernels{}, planview::detail::CombineSum{}, got);
     }
     if (!same_bytes(got, expected)) {
       ++differing;
@@ -118,6 +119,12 @@ TEMPLATE_TEST_CASE("render_coverage: every SIMD backend writes the scalar kernel
 #if PLANVIEW_X86_SIMD
 TEMPLATE_TEST_CASE("coverage: the AVX2 kernels match the scalar kernels bit for bit", "[coverage][simd]", std::uint8_t,
                    float, double) {
-  check_avx2_kernels_match_scalar<TestType>(991, 3000);
+  check_kernels_match_scalar<TestType, planview::detail::Avx2CoverageKernels>(planview::SimdBackend::avx2, 991, 3000);
+}
+
+TEMPLATE_TEST_CASE("coverage: the AVX-512 kernels match the scalar kernels bit for bit", "[coverage][simd]",
+                   std::uint8_t, float, double) {
+  check_kernels_match_scalar<TestType, planview::detail::Avx512CoverageKernels>(planview::SimdBackend::avx512, 993,
+                                                                                3000);
 }
 #endif

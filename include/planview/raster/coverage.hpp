@@ -130,13 +130,14 @@ void render_coverage_direct(const T* boxes_n5, const Class* classes, const std::
   }
 }
 
-/// Pixels per accumulation tile of the uint8 path (doubles on the stack: 16 KB).
-constexpr std::int64_t coverage_tile_pixels = 2048;
+/// Pixels per accumulation tile of the uint8 path (doubles on the stack: 32 KB).
+constexpr std::int64_t coverage_tile_pixels = 4096;
 /// Rows per accumulation tile at most (the per-row extents live on the stack too).
 constexpr std::int64_t coverage_tile_rows = 64;
 
 /// uint8 output: per channel and tile, accumulate the exact combined coverage in
-/// double, then zero the tile of the output and store round(255 * coverage) where boxes drew.
+/// double, then zero the tile of the output and store round(255 * coverage) where boxes
+/// drew, re-zeroing acc there.
 template <typename Kernels, typename T, typename Class, typename Op>
 void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
                         const PlanGrid<T>& grid, int num_classes, std::uint8_t* out, Op op) {
@@ -185,10 +186,8 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
           std::uint8_t* dst = channel + r * width;
           const CoverageRowExtents& e = extents[r - t0];
           double* src = acc + (r - t0) * w - c0;
-          // The intervals may overlap: store all of them, then re-zero acc.
+          // The intervals are disjoint: store each, re-zeroing acc on the way.
           for (int k = 0; k < e.n; ++k) Kernels::store_u8(dst, src, e.lo[k], e.hi[k]);
-          for (int k = 0; k < e.n; ++k)
-            for (std::int64_t x = e.lo[k]; x < e.hi[k]; ++x) src[x] = 0;
         }
       }
     }
@@ -197,8 +196,8 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
 }
 
 /// One coverage frame: zeroes out (C x H x W) and draws boxes order[0..n) (or 0..n
-/// when order is null) combined by `combine`, with the backend's kernels (AVX2 for
-/// uint8 outputs on the avx2 and avx512 backends, else scalar; all bit-identical);
+/// when order is null) combined by `combine`, with the backend's kernels (for uint8
+/// outputs AVX2 or AVX-512 on those backends, else scalar; all bit-identical);
 /// the arguments are already checked.
 template <typename T, typename Class, typename Out>
 void render_coverage_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, const std::size_t* order,
@@ -220,10 +219,10 @@ void render_coverage_frame(SimdBackend backend, const T* boxes_n5, const Class* 
       run(kernels, CombineSum{});
   };
 #if PLANVIEW_X86_SIMD
-  // uint8 only: on float and double outputs the AVX2 kernels measured slower than the
-  // scalar ones on the paper scene (BENCHMARKS.md), so those keep the scalar kernels.
-  if (std::is_same<Out, std::uint8_t>::value && (backend == SimdBackend::avx2 || backend == SimdBackend::avx512))
-    return with_op(Avx2CoverageKernels{});
+  // uint8 only: on float outputs the SIMD kernels measured no faster than the scalar
+  // ones on the paper scene (the float path writes the channel directly, tile by tile).
+  if (std::is_same<Out, std::uint8_t>::value && backend == SimdBackend::avx512) return with_op(Avx512CoverageKernels{});
+  if (std::is_same<Out, std::uint8_t>::value && backend == SimdBackend::avx2) return with_op(Avx2CoverageKernels{});
 #endif
   (void)backend;
   with_op(ScalarCoverageKernels{});
@@ -253,7 +252,7 @@ inline void check_coverage_combine(CoverageCombine combine) {
 /// first: on std::invalid_argument nothing has been written. out must hold
 /// C * H * W elements. No heap allocation. The first 128 boxes are set up once and
 /// drawn tile by tile while each tile of the output is in cache; for uint8_t,
-/// further boxes are set up again for every tile of 2048 pixels (slower). With
+/// further boxes are set up again for every tile of 4096 pixels (slower). With
 /// grid.ego_heading != 0 the boxes are first turned by it (views.hpp) into one
 /// temporary buffer (one allocation per call).
 template <typename T, typename Class, typename Out>

@@ -5,13 +5,17 @@
 // square [c, c + 1] x [r, r + 1]. The box is a quadrilateral in these units. Within
 // row strip [r, r + 1], each of its four edges clipped to the strip is a piece;
 // the area of column c covered by the box is the signed sum over the pieces of
-// the area of the cell [c, c + 1] that lies to the right of the piece,
-//   A(c) = sum_k s_k * h_k * mean_{t in [c + 1 - umax_k, c + 1 - umin_k]} clamp(t, 0, 1),
-// with h_k the piece's height, s_k = +1 for the descending (left) edges and -1
-// for the ascending (right) ones: the font-rs / stb_truetype v2 accumulation,
-// evaluated in closed form per cell (a linear edge is uniform in u). Columns
-// between the left and the right pieces are filled with the row's height without
-// any per-pixel work. Geometry runs in double whatever the box scalar is.
+// the area of the cell [c, c + 1] that lies to the right of the piece (the
+// font-rs / stb_truetype v2 accumulation, in closed form per cell): a piece of
+// signed height h (+ for the descending, left, edges, - for the ascending, right,
+// ones) and u extent [umin, umax] of width w adds, with lo = max(umin, c) and
+// hi = min(umax, c + 1),
+//   h * ((lo - umin) / w + (hi - lo) / w * (c + 1 - (lo + hi) / 2)),
+// (its part left of the cell, whole, and its part within the cell, a linear edge
+// being uniform in u, times the mean fraction of the cell right of it), 0 left of
+// the piece and h right of it. A vertical piece (w = 0) adds h * (c + 1 - u) to its
+// column. Columns between the left and the right pieces are filled with the row's
+// height without any per-pixel work. Geometry runs in double whatever the box scalar is.
 #pragma once
 
 #include <algorithm>
@@ -133,48 +137,75 @@ CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
   return q;
 }
 
-/// The mean of clamp(t, 0, 1) over t in [b, a], a >= b (clamp(a, 0, 1) when a == b),
-/// in a form without cancellation: every division is by a - b >= the numerator's scale.
-PLANVIEW_ALWAYS_INLINE double mean_clamp01(double a, double b) {
-  if (a <= 0) return 0;
-  if (b >= 1) return 1;
-  if (b >= 0) {
-    if (a <= 1) return 0.5 * (a + b);
-    const double r = 1 - b;
-    return 1 - r * r / (2 * (a - b));  // a > 1 > b: a - b > 0
-  }
-  if (a <= 1) return a * a / (2 * (a - b));  // b < 0 < a
-  return (a - 0.5) / (a - b);
-}
-
 /// One edge of the box clipped to a row strip.
 struct CoveragePiece {
   double h;             // signed height: + for a left (descending) edge, - for a right one
   double umin, umax;    // its column extent in pixel units
+  double inv_w;         // 1 / (umax - umin), or 0 for a vertical piece
+  double vertical;      // 1 for a vertical piece (umax - umin <= coverage_min_width), else 0
   std::int64_t c0, c1;  // its partial columns: before c0 it adds 0, from c1 on its whole height h
 };
 
-/// Up to four column intervals [lo, hi) of one row that boxes wrote (a fifth is
-/// merged into the last); intervals may overlap.
+/// Pieces narrower than this (pixels) count as vertical: 1 / w stays finite, and the
+/// error, below h * 1e-200, is far below any rounding.
+constexpr double coverage_min_width = 1e-200;
+
+/// Sets the piece's inv_w and vertical from its extent (the SIMD kernels compute
+/// the same lane by lane).
+PLANVIEW_ALWAYS_INLINE void set_piece_width(CoveragePiece& p) {
+  const double w = p.umax - p.umin;
+  const bool wide = w > coverage_min_width;
+  p.inv_w = wide ? 1 / w : 0.0;
+  p.vertical = wide ? 0.0 : 1.0;
+}
+
+/// What piece p adds to column c (see the file comment), for c0 <= c < c1: the
+/// SIMD kernels evaluate exactly these operations in this order.
+PLANVIEW_ALWAYS_INLINE double piece_partial(const CoveragePiece& p, double c) {
+  const double right = c + 1;
+  const double lo = p.umin > c ? p.umin : c, hi = p.umax < right ? p.umax : right;
+  const double before = (lo - p.umin) * p.inv_w, within = (hi - lo) * p.inv_w + p.vertical;
+  return p.h * (before + within * (right - (lo + hi) * 0.5));
+}
+
+/// Up to four disjoint column intervals [lo, hi) of one row that boxes wrote (an
+/// interval that meets others absorbs them; a fifth is merged into the last).
 struct CoverageRowExtents {
   int n = 0;
   std::int64_t lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0};
 
   void add(std::int64_t a, std::int64_t b) {
+    int into = -1;
     for (int i = 0; i < n; ++i)
       if (a <= hi[i] && b >= lo[i]) {
-        lo[i] = std::min(lo[i], a);
-        hi[i] = std::max(hi[i], b);
+        into = i;
+        break;
+      }
+    if (into < 0) {
+      if (n < 4) {
+        lo[n] = a;
+        hi[n] = b;
+        ++n;
         return;
       }
-    if (n < 4) {
-      lo[n] = a;
-      hi[n] = b;
-      ++n;
-      return;
+      into = 3;
     }
-    lo[3] = std::min(lo[3], a);
-    hi[3] = std::max(hi[3], b);
+    lo[into] = std::min(lo[into], a);
+    hi[into] = std::max(hi[into], b);
+    // The grown interval may now meet others: absorb them, keeping the intervals disjoint.
+    for (int i = 0; i < n;) {
+      if (i != into && lo[into] <= hi[i] && hi[into] >= lo[i]) {
+        lo[into] = std::min(lo[into], lo[i]);
+        hi[into] = std::max(hi[into], hi[i]);
+        --n;
+        lo[i] = lo[n];
+        hi[i] = hi[n];
+        if (into == n) into = i;
+        i = 0;
+      } else {
+        ++i;
+      }
+    }
   }
 };
 
@@ -213,25 +244,31 @@ struct CombineMax {
 /// (kernels/coverage_avx2.hpp) matches bit for bit.
 struct ScalarCoverageKernels {
   /// The exact coverage of the columns [from, to) of one row whose pieces are
-  /// p[0, np), combined into row[c] with op where it is > 0.
+  /// p[0, np), combined into row[c] with op where it is > 0: start plus, in edge
+  /// order, what each piece of the given side adds (side > 0: the left pieces, h > 0;
+  /// side < 0: the right ones; 0: all). Columns between the left and the right pieces
+  /// take the left pieces' whole heights as start and the right pieces only.
   template <typename Acc, typename Op>
-  static void partial(const CoveragePiece* p, int np, std::int64_t from, std::int64_t to, Acc* row, Op op) {
+  static void partial(const CoveragePiece* p, int np, std::int64_t from, std::int64_t to, double start, int side,
+                      Acc* row, Op op) {
     for (std::int64_t c = from; c < to; ++c) {
-      const double right = double(c) + 1;
-      double a = 0;
+      double a = start;
       for (int i = 0; i < np; ++i) {
-        // Exactly what mean_clamp01 gives outside [c0, c1), without its branches.
+        if ((side > 0 && !(p[i].h > 0)) || (side < 0 && p[i].h > 0)) continue;
         if (c >= p[i].c1)
           a += p[i].h;
         else if (c >= p[i].c0)
-          a += p[i].h * mean_clamp01(right - p[i].umin, right - p[i].umax);
+          a += piece_partial(p[i], double(c));
       }
       if (a > 0) op(row[c], a < 1 ? a : 1.0);
     }
   }
-  /// dst[x] = round(255 * src[x]) for x in [lo, hi), src in [0, 1].
-  static void store_u8(std::uint8_t* dst, const double* src, std::int64_t lo, std::int64_t hi) {
-    for (std::int64_t x = lo; x < hi; ++x) dst[x] = static_cast<std::uint8_t>(src[x] * 255.0 + 0.5);
+  /// dst[x] = round(255 * src[x]) for x in [lo, hi), src in [0, 1]; then src[x] = 0.
+  static void store_u8(std::uint8_t* dst, double* src, std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t x = lo; x < hi; ++x) {
+      dst[x] = static_cast<std::uint8_t>(src[x] * 255.0 + 0.5);
+      src[x] = 0;
+    }
   }
   /// draw_coverage_rows (below), the scalar reference.
   template <typename Acc, typename Op>
@@ -276,6 +313,7 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
       piece.h = down ? hi - lo : lo - hi;
       piece.umin = u_lo < u_hi ? u_lo : u_hi;
       piece.umax = u_lo < u_hi ? u_hi : u_lo;
+      set_piece_width(piece);
       // Its partial columns [c0, c1), clamped to [c_begin, c_end]: left of c0 it
       // contributes 0, from c1 on its whole height.
       const double lo_u = piece.umin > cb ? (piece.umin < ce ? piece.umin : ce) : cb;
@@ -295,18 +333,14 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     if (np == 0 || cmin >= cmax) continue;
     Acc* row = base + (r - r_origin) * stride - c_origin;
     if (extents) extents[r - r_origin].add(cmin, cmax);
-    auto partial = [&](std::int64_t from, std::int64_t to) {
-      if (from < to) ScalarCoverageKernels::partial(p, np, from, to, row, op);
-    };
     const std::int64_t ib = std::min(std::max(full_begin, cmin), cmax);
     const std::int64_t ie = std::min(std::max(full_end, ib), cmax);
     if (ie > ib) {
-      partial(cmin, ib);
-      const double h = height < 1 ? height : 1.0;
-      op.fill(row + ib, ie - ib, h);
-      partial(ie, cmax);
+      ScalarCoverageKernels::partial(p, np, cmin, ib, 0.0, 1, row, op);
+      op.fill(row + ib, ie - ib, height < 1 ? height : 1.0);
+      ScalarCoverageKernels::partial(p, np, ie, cmax, height, -1, row, op);
     } else {
-      partial(cmin, cmax);
+      ScalarCoverageKernels::partial(p, np, cmin, cmax, 0.0, 0, row, op);
     }
   }
 }
