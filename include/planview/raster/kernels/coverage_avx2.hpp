@@ -222,6 +222,30 @@ struct CoverageRowFields {
   }
 };
 
+/// ScalarCoverageKernels::partial over columns [from, to) of row, from `start`, four
+/// columns per step: the pieces of side s of f, in the slots `lanes`, summed in order.
+template <typename Acc, typename Op>
+PLANVIEW_TARGET("avx2")
+PLANVIEW_ALWAYS_INLINE void partial_run(const CoverageRowFields& f, Acc* row, std::int64_t from, std::int64_t to,
+                                        double start, int s, const int* lanes, int slots, Op op) {
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m256d steps = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+  const __m256d end = _mm256_set1_pd(double(to)), a0 = _mm256_set1_pd(start);
+  for (std::int64_t c = from; c < to; c += 4) {
+    const __m256d cd = _mm256_add_pd(_mm256_set1_pd(double(c)), steps);
+    __m256d a = a0;
+    for (int j = 0; j < slots; ++j) {
+      const int k = lanes[j];
+      a = _mm256_add_pd(a, piece_terms(cd, _mm256_broadcast_sd(f.umin + k), _mm256_broadcast_sd(f.umax + k),
+                                       _mm256_broadcast_sd(f.inv_w + k), _mm256_broadcast_sd(f.vertical + k),
+                                       _mm256_broadcast_sd(f.h[s] + k), _mm256_broadcast_sd(f.c0[s] + k),
+                                       _mm256_broadcast_sd(f.c1[s] + k)));
+    }
+    const __m256d mask = _mm256_and_pd(_mm256_cmp_pd(a, zero, _CMP_GT_OQ), _mm256_cmp_pd(cd, end, _CMP_LT_OQ));
+    combine4(row + c, _mm256_min_pd(a, one), mask, op);  // a < 1 ? a : 1
+  }
+}
+
 /// ScalarCoverageKernels::draw_rows (draw_coverage_rows), four columns at a time: each
 /// row's pieces are clipped lane by lane (CoverageRowLanes), then each run of partial
 /// columns is evaluated four columns per step, piece by piece in edge order (the
@@ -238,8 +262,6 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   if (!(q.umax > double(c_begin) && q.umin < double(c_end))) return;
   const CoverageBoxLanes box(q);
   const double cbd = double(c_begin), ced = double(c_end);
-  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-  const __m256d steps = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
   CoverageRowFields f;
   CoverageRowLanes rl;
   for (std::int64_t r = r_begin; r < r_end; ++r) {
@@ -247,37 +269,20 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     Acc* row = base + (r - r_origin) * stride - c_origin;
     if (extents) extents[r - r_origin].add(rl.cmin, rl.cmax);
     f.store_shared(rl);
-    // ScalarCoverageKernels::partial over [from, to) from `start`: the pieces of side s, in slots `lanes`.
-    auto partial = [&](std::int64_t from, std::int64_t to, double start, int s, const int* lanes, int slots) {
-      const __m256d end = _mm256_set1_pd(double(to)), a0 = _mm256_set1_pd(start);
-      for (std::int64_t c = from; c < to; c += 4) {
-        const __m256d cd = _mm256_add_pd(_mm256_set1_pd(double(c)), steps);
-        __m256d a = a0;
-        for (int j = 0; j < slots; ++j) {
-          const int k = lanes[j];
-          a = _mm256_add_pd(a, piece_terms(cd, _mm256_broadcast_sd(f.umin + k), _mm256_broadcast_sd(f.umax + k),
-                                           _mm256_broadcast_sd(f.inv_w + k), _mm256_broadcast_sd(f.vertical + k),
-                                           _mm256_broadcast_sd(f.h[s] + k), _mm256_broadcast_sd(f.c0[s] + k),
-                                           _mm256_broadcast_sd(f.c1[s] + k)));
-        }
-        const __m256d mask = _mm256_and_pd(_mm256_cmp_pd(a, zero, _CMP_GT_OQ), _mm256_cmp_pd(cd, end, _CMP_LT_OQ));
-        combine4(row + c, _mm256_min_pd(a, one), mask, op);  // a < 1 ? a : 1
-      }
-    };
     static const int all_lanes[4] = {0, 1, 2, 3};
     if (rl.ie > rl.ib) {
       if (rl.cmin < rl.ib) {
         f.store_side(0, rl, rl.valid_down);
-        partial(rl.cmin, rl.ib, 0.0, 0, box.left_lane, box.slots);
+        partial_run(f, row, rl.cmin, rl.ib, 0.0, 0, box.left_lane, box.slots, op);
       }
       op.fill(row + rl.ib, rl.ie - rl.ib, rl.height < 1 ? rl.height : 1.0);
       if (rl.ie < rl.cmax) {
         f.store_side(1, rl, rl.valid_up);
-        partial(rl.ie, rl.cmax, rl.height, 1, box.right_lane, box.slots);
+        partial_run(f, row, rl.ie, rl.cmax, rl.height, 1, box.right_lane, box.slots, op);
       }
     } else {
       f.store_side(0, rl, rl.valid);
-      partial(rl.cmin, rl.cmax, 0.0, 0, all_lanes, 4);
+      partial_run(f, row, rl.cmin, rl.cmax, 0.0, 0, all_lanes, 4, op);
     }
   }
 }
