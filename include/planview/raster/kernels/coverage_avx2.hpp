@@ -314,10 +314,10 @@ PLANVIEW_ALWAYS_INLINE __m512d piece_terms(__m512d cd, __m512d umin, __m512d uma
   return _mm512_mask_blend_pd(_mm512_cmp_pd_mask(cd, c0, _CMP_LT_OQ), t, _mm512_setzero_pd());
 }
 
-/// a[lo] in the low four lanes, b[hi] in the high four.
+/// a[i] in the low four lanes, b[j] in the high four.
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
-PLANVIEW_ALWAYS_INLINE __m512d halves(const double* a, int lo, const double* b, int hi) {
-  return _mm512_mask_mov_pd(_mm512_set1_pd(a[lo]), 0xF0, _mm512_set1_pd(b[hi]));
+PLANVIEW_ALWAYS_INLINE __m512d halves(const double* a, int i, const double* b, int j) {
+  return _mm512_mask_mov_pd(_mm512_set1_pd(a[i]), 0xF0, _mm512_set1_pd(b[j]));
 }
 
 /// op(dst[i], v[i]) for the lanes i of mask k (CombineSum or CombineMax, float or
@@ -361,12 +361,87 @@ PLANVIEW_ALWAYS_INLINE void fill8(Acc* dst, std::int64_t n, double a, Op op) {
   } while (x < n);
 }
 
-/// avx2::draw_coverage_rows with eight columns per step and no branch on a column's
-/// value: a row's left run of partial columns in the low four lanes and its right run
-/// in the high four (the left pieces' slots against the right pieces' slots), or
-/// eight columns of one run when the left and the right pieces share columns;
-/// masked loads and stores write exactly the run's columns. Same operations per
-/// lane as the scalar kernels, so the same bits.
+/// Eight consecutive rows of a box, set up together (lanes = rows): the pieces of
+/// each edge k (CoverageRowLanes::setup's operations, lane by lane) and each row's
+/// column ranges. The horizontal reductions of the one-row setup become vertical
+/// min / max / sums over the four edges, in the same order.
+struct CoverageRowBlock {
+  // Per edge k and row i: piece fields (a missing piece: h = +0, c0 = c1 = +inf).
+  alignas(64) double h[4][8], umin[4][8], umax[4][8], inv_w[4][8], vertical[4][8], c0[4][8], c1[4][8];
+  alignas(64) double cmin[8], cmax[8], ib[8], ie[8], height[8];
+  unsigned draw = 0;  // bit i: row i draws something
+
+  PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+  PLANVIEW_ALWAYS_INLINE void setup(const double* vk, const double* uk, const double* slope, const double* v_lo,
+                                    const double* v_hi, const double* u_at_lo, const double* u_at_hi, int down,
+                                    int sloped, std::int64_t r0, int rows, double cbd, double ced) {
+    const __m512d one = _mm512_set1_pd(1.0), inf = _mm512_set1_pd(HUGE_VAL), ninf = _mm512_set1_pd(-HUGE_VAL);
+    const __m512d cb = _mm512_set1_pd(cbd), ce = _mm512_set1_pd(ced), zero = _mm512_setzero_pd();
+    const __m512d min_width = _mm512_set1_pd(coverage_min_width);
+    const __m512d top = _mm512_add_pd(_mm512_set1_pd(double(r0)), _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0));
+    const __m512d bottom = _mm512_add_pd(top, one);
+    const __mmask8 in_block = __mmask8((1u << rows) - 1);
+    __m512d lane_c0 = inf, lane_c1 = ninf, down_c1 = ninf, up_c0 = inf, hsum = zero;
+    __mmask8 any = 0;
+    for (int k = 0; k < 4; ++k) {
+      const bool is_down = (down >> k) & 1;
+      const __m512d lo = _mm512_max_pd(_mm512_set1_pd(v_lo[k]), top);
+      const __m512d hi = _mm512_min_pd(_mm512_set1_pd(v_hi[k]), bottom);
+      const __mmask8 valid = ((sloped >> k) & 1) ? _mm512_cmp_pd_mask(hi, lo, _CMP_GT_OQ) & in_block : __mmask8(0);
+      any |= valid;
+      const __m512d vkk = _mm512_set1_pd(vk[k]), ukk = _mm512_set1_pd(uk[k]), sk = _mm512_set1_pd(slope[k]);
+      const __m512d u_lo = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(lo, _mm512_set1_pd(v_lo[k]), _CMP_EQ_OQ),
+                                                _mm512_add_pd(ukk, _mm512_mul_pd(_mm512_sub_pd(lo, vkk), sk)),
+                                                _mm512_set1_pd(u_at_lo[k]));
+      const __m512d u_hi = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(hi, _mm512_set1_pd(v_hi[k]), _CMP_EQ_OQ),
+                                                _mm512_add_pd(ukk, _mm512_mul_pd(_mm512_sub_pd(hi, vkk), sk)),
+                                                _mm512_set1_pd(u_at_hi[k]));
+      const __m512d hk = _mm512_maskz_mov_pd(valid, is_down ? _mm512_sub_pd(hi, lo) : _mm512_sub_pd(lo, hi));
+      const __m512d mn = _mm512_min_pd(u_lo, u_hi), mx = _mm512_max_pd(u_hi, u_lo);
+      const __m512d lo_u = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(mn, cb, _CMP_GT_OQ), cb, _mm512_min_pd(mn, ce));
+      const __m512d hi_u = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(mx, cb, _CMP_GT_OQ), cb, _mm512_min_pd(mx, ce));
+      const __m512d c0r = _mm512_roundscale_pd(lo_u, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);     // >= 0: floor
+      const __m512d c1r = _mm512_roundscale_pd(hi_u, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);  // ceil
+      const __m512d w = _mm512_sub_pd(mx, mn);
+      const __mmask8 wide = _mm512_cmp_pd_mask(w, min_width, _CMP_GT_OQ);
+      _mm512_store_pd(h[k], hk);
+      _mm512_store_pd(umin[k], mn);
+      _mm512_store_pd(umax[k], mx);
+      _mm512_store_pd(inv_w[k], _mm512_maskz_div_pd(wide, one, w));
+      _mm512_store_pd(vertical[k], _mm512_mask_mov_pd(one, wide, zero));
+      _mm512_store_pd(c0[k], _mm512_mask_mov_pd(inf, valid, c0r));
+      _mm512_store_pd(c1[k], _mm512_mask_mov_pd(inf, valid, c1r));
+      lane_c0 = _mm512_mask_min_pd(lane_c0, valid, lane_c0, c0r);
+      lane_c1 = _mm512_mask_max_pd(lane_c1, valid, lane_c1, c1r);
+      if (is_down) {
+        down_c1 = _mm512_mask_max_pd(down_c1, valid, down_c1, c1r);
+        hsum = _mm512_add_pd(hsum, hk);  // (0 + h) for each left piece, in edge order
+      } else {
+        up_c0 = _mm512_mask_min_pd(up_c0, valid, up_c0, c0r);
+        hsum = _mm512_add_pd(hsum, zero);
+      }
+    }
+    // std::min(ced, x) is x < ced ? x : ced, std::max(cbd, x) is cbd < x ? x : cbd.
+    const __m512d vcmin = _mm512_min_pd(lane_c0, ce), vcmax = _mm512_max_pd(lane_c1, cb);
+    const __m512d full_begin = _mm512_max_pd(down_c1, cb), full_end = _mm512_min_pd(up_c0, ce);
+    const __m512d vib = _mm512_min_pd(_mm512_max_pd(full_begin, vcmin), vcmax);
+    const __m512d vie = _mm512_min_pd(_mm512_max_pd(full_end, vib), vcmax);
+    draw = unsigned(any & _mm512_cmp_pd_mask(vcmin, vcmax, _CMP_LT_OQ));
+    _mm512_store_pd(cmin, vcmin);
+    _mm512_store_pd(cmax, vcmax);
+    _mm512_store_pd(ib, vib);
+    _mm512_store_pd(ie, vie);
+    _mm512_store_pd(height, hsum);
+  }
+};
+
+/// avx2::draw_coverage_rows eight rows at a time: each block of rows is set up at
+/// once (CoverageRowBlock), then each row's left run of partial columns goes in the
+/// low four lanes and its right run in the high four (the left pieces' slots against
+/// the right pieces' slots), or eight columns of one run when the left and the right
+/// pieces share columns; masked loads and stores write exactly the run's columns, so
+/// no branch depends on a column's value. Same operations per lane as the scalar
+/// kernels, so the same bits.
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
@@ -376,60 +451,110 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   r_end = std::min(r_end, q.row_end);
   if (r_begin >= r_end || c_begin >= c_end) return;
   if (!(q.umax > double(c_begin) && q.umin < double(c_end))) return;
+  // The box's edges as in avx2::CoverageBoxLanes, spilled for broadcasts.
   const avx2::CoverageBoxLanes box(q);
+  alignas(32) double vk[4], uk[4], slope[4], v_lo[4], v_hi[4], u_at_lo[4], u_at_hi[4];
+  _mm256_store_pd(vk, box.vk);
+  _mm256_store_pd(uk, box.uk);
+  _mm256_store_pd(slope, box.slope);
+  _mm256_store_pd(v_lo, box.v_lo);
+  _mm256_store_pd(v_hi, box.v_hi);
+  _mm256_store_pd(u_at_lo, box.u_at_lo);
+  _mm256_store_pd(u_at_hi, box.u_at_hi);
+  const int down = _mm256_movemask_pd(box.down), sloped = _mm256_movemask_pd(box.sloped);
   const double cbd = double(c_begin), ced = double(c_end);
   const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
   const __m512d steps = _mm512_set_pd(3.0, 2.0, 1.0, 0.0, 3.0, 2.0, 1.0, 0.0);
   const __m512d steps8 = _mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0);
-  avx2::CoverageRowFields f;
-  avx2::CoverageRowLanes rl;
-  for (std::int64_t r = r_begin; r < r_end; ++r) {
-    if (!rl.setup(box, r, cbd, ced)) continue;
-    Acc* row = base + (r - r_origin) * stride - c_origin;
-    if (extents) extents[r - r_origin].add(rl.cmin, rl.cmax);
-    f.store_shared(rl);
-    if (rl.ie > rl.ib) {
-      f.store_side(0, rl, rl.valid_down);
-      f.store_side(1, rl, rl.valid_up);
-      fill8(row + rl.ib, rl.ie - rl.ib, rl.height < 1 ? rl.height : 1.0, op);
-      const std::int64_t nl = rl.ib - rl.cmin, nr = rl.cmax - rl.ie;
-      const __m512d a0 = _mm512_mask_mov_pd(zero, 0xF0, _mm512_set1_pd(rl.height));
-      const __m512d end = _mm512_mask_mov_pd(_mm512_set1_pd(double(rl.ib)), 0xF0, _mm512_set1_pd(double(rl.cmax)));
-      // Four columns of each run per step: one step for runs of up to four columns.
-      std::int64_t i = 0;
-      do {
-        const __m512d cd = _mm512_add_pd(
-            _mm512_mask_mov_pd(_mm512_set1_pd(double(rl.cmin + i)), 0xF0, _mm512_set1_pd(double(rl.ie + i))), steps);
-        __m512d a = a0;
-        for (int j = 0; j < box.slots; ++j) {
-          const int kl = box.left_lane[j], kr = box.right_lane[j];
-          a = _mm512_add_pd(a, piece_terms(cd, halves(f.umin, kl, f.umin, kr), halves(f.umax, kl, f.umax, kr),
-                                           halves(f.inv_w, kl, f.inv_w, kr), halves(f.vertical, kl, f.vertical, kr),
-                                           halves(f.h[0], kl, f.h[1], kr), halves(f.c0[0], kl, f.c0[1], kr),
-                                           halves(f.c1[0], kl, f.c1[1], kr)));
-        }
-        const __mmask8 k = _mm512_cmp_pd_mask(a, zero, _CMP_GT_OQ) & _mm512_cmp_pd_mask(cd, end, _CMP_LT_OQ);
-        const __m512d v = _mm512_min_pd(a, one);  // a < 1 ? a : 1
-        combine8(row + rl.cmin + i, v, __mmask8(k & 0x0F), op);
-        combine8(row + rl.ie + i - 4, v, __mmask8(k & 0xF0), op);  // lanes 4..7 at columns ie + i + 0..3
-        i += 4;
-      } while (i < nl || i < nr);
-    } else {
-      f.store_side(0, rl, rl.valid);
-      const __m512d end = _mm512_set1_pd(double(rl.cmax));
-      std::int64_t c = rl.cmin;
-      do {
-        const __m512d cd = _mm512_add_pd(_mm512_set1_pd(double(c)), steps8);
-        __m512d a = zero;
-        for (int k = 0; k < 4; ++k)
-          a = _mm512_add_pd(
-              a, piece_terms(cd, _mm512_set1_pd(f.umin[k]), _mm512_set1_pd(f.umax[k]), _mm512_set1_pd(f.inv_w[k]),
-                             _mm512_set1_pd(f.vertical[k]), _mm512_set1_pd(f.h[0][k]), _mm512_set1_pd(f.c0[0][k]),
-                             _mm512_set1_pd(f.c1[0][k])));
-        const __mmask8 k = _mm512_cmp_pd_mask(a, zero, _CMP_GT_OQ) & _mm512_cmp_pd_mask(cd, end, _CMP_LT_OQ);
-        combine8(row + c, _mm512_min_pd(a, one), k, op);
-        c += 8;
-      } while (c < rl.cmax);
+  // A missing piece for the slots of a side with fewer than two edges.
+  alignas(64) static const double none_h[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  alignas(64) static const double none_c[8] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL,
+                                               HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL};
+  CoverageRowBlock blk;
+  // The slots of each side: its edges in edge order (slots 2), or, when rounding gives
+  // a side three edges, all four edges with the other side's masked (slots 4).
+  int left_edge[4], right_edge[4];
+  int slots = 0;
+  {
+    int nl = 0, nr = 0;
+    for (int k = 0; k < 4; ++k) {
+      if (((sloped >> k) & 1) == 0) continue;
+      if ((down >> k) & 1)
+        ++nl;
+      else
+        ++nr;
+    }
+    slots = (nl > 2 || nr > 2) ? 4 : 2;
+    int il = 0, ir = 0;
+    for (int k = 0; k < 4; ++k) {
+      const bool s = (sloped >> k) & 1, d = (down >> k) & 1;
+      if (slots == 4) {
+        left_edge[k] = s && d ? k : -1;
+        right_edge[k] = s && !d ? k : -1;
+      } else {
+        if (s && d) left_edge[il++] = k;
+        if (s && !d) right_edge[ir++] = k;
+      }
+    }
+    for (; slots == 2 && il < 2; ++il) left_edge[il] = -1;
+    for (; slots == 2 && ir < 2; ++ir) right_edge[ir] = -1;
+  }
+  auto field = [&](const double (*f)[8], int edge, const double* none) { return edge >= 0 ? f[edge] : none; };
+  for (std::int64_t r0 = r_begin; r0 < r_end; r0 += 8) {
+    const int rows = int(std::min<std::int64_t>(8, r_end - r0));
+    blk.setup(vk, uk, slope, v_lo, v_hi, u_at_lo, u_at_hi, down, sloped, r0, rows, cbd, ced);
+    for (unsigned todo = blk.draw; todo; todo &= todo - 1) {
+      const int i = __builtin_ctz(todo);
+      const std::int64_t r = r0 + i;
+      const std::int64_t cmin = std::int64_t(blk.cmin[i]), cmax = std::int64_t(blk.cmax[i]);
+      const std::int64_t ib = std::int64_t(blk.ib[i]), ie = std::int64_t(blk.ie[i]);
+      const double height = blk.height[i];
+      Acc* row = base + (r - r_origin) * stride - c_origin;
+      if (extents) extents[r - r_origin].add(cmin, cmax);
+      if (ie > ib) {
+        fill8(row + ib, ie - ib, height < 1 ? height : 1.0, op);
+        const std::int64_t nl = ib - cmin, nr = cmax - ie;
+        const __m512d a0 = _mm512_mask_mov_pd(zero, 0xF0, _mm512_set1_pd(height));
+        const __m512d end = _mm512_mask_mov_pd(_mm512_set1_pd(double(ib)), 0xF0, _mm512_set1_pd(double(cmax)));
+        // Four columns of each run per step: one step for runs of up to four columns.
+        std::int64_t j = 0;
+        do {
+          const __m512d cd = _mm512_add_pd(
+              _mm512_mask_mov_pd(_mm512_set1_pd(double(cmin + j)), 0xF0, _mm512_set1_pd(double(ie + j))), steps);
+          __m512d a = a0;
+          for (int s = 0; s < slots; ++s) {
+            const int kl = left_edge[s], kr = right_edge[s];
+            const int el = kl >= 0 ? kl : 0, er = kr >= 0 ? kr : 0;  // any edge's geometry; h masks a missing piece
+            a = _mm512_add_pd(
+                a, piece_terms(cd, halves(blk.umin[el], i, blk.umin[er], i), halves(blk.umax[el], i, blk.umax[er], i),
+                               halves(blk.inv_w[el], i, blk.inv_w[er], i),
+                               halves(blk.vertical[el], i, blk.vertical[er], i),
+                               halves(field(blk.h, kl, none_h), i, field(blk.h, kr, none_h), i),
+                               halves(field(blk.c0, kl, none_c), i, field(blk.c0, kr, none_c), i),
+                               halves(field(blk.c1, kl, none_c), i, field(blk.c1, kr, none_c), i)));
+          }
+          const __mmask8 k = _mm512_cmp_pd_mask(a, zero, _CMP_GT_OQ) & _mm512_cmp_pd_mask(cd, end, _CMP_LT_OQ);
+          const __m512d v = _mm512_min_pd(a, one);  // a < 1 ? a : 1
+          combine8(row + cmin + j, v, __mmask8(k & 0x0F), op);
+          combine8(row + ie + j - 4, v, __mmask8(k & 0xF0), op);  // lanes 4..7 at columns ie + j + 0..3
+          j += 4;
+        } while (j < nl || j < nr);
+      } else {
+        const __m512d end = _mm512_set1_pd(double(cmax));
+        std::int64_t c = cmin;
+        do {
+          const __m512d cd = _mm512_add_pd(_mm512_set1_pd(double(c)), steps8);
+          __m512d a = zero;
+          for (int e = 0; e < 4; ++e)
+            a = _mm512_add_pd(a, piece_terms(cd, _mm512_set1_pd(blk.umin[e][i]), _mm512_set1_pd(blk.umax[e][i]),
+                                             _mm512_set1_pd(blk.inv_w[e][i]), _mm512_set1_pd(blk.vertical[e][i]),
+                                             _mm512_set1_pd(blk.h[e][i]), _mm512_set1_pd(blk.c0[e][i]),
+                                             _mm512_set1_pd(blk.c1[e][i])));
+          const __mmask8 k = _mm512_cmp_pd_mask(a, zero, _CMP_GT_OQ) & _mm512_cmp_pd_mask(cd, end, _CMP_LT_OQ);
+          combine8(row + c, _mm512_min_pd(a, one), k, op);
+          c += 8;
+        } while (c < cmax);
+      }
     }
   }
 }
