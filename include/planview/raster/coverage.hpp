@@ -196,8 +196,8 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
 }
 
 /// One coverage frame: zeroes out (C x H x W) and draws boxes order[0..n) (or 0..n
-/// when order is null) combined by `combine`, with the backend's kernels (for uint8
-/// outputs AVX2 or AVX-512 on those backends, else scalar; all bit-identical);
+/// when order is null) combined by `combine`, with the backend's kernels (AVX-512 on
+/// that backend, AVX2 for uint8 outputs on avx2, else scalar; all bit-identical);
 /// the arguments are already checked.
 template <typename T, typename Class, typename Out>
 void render_coverage_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, const std::size_t* order,
@@ -219,9 +219,10 @@ void render_coverage_frame(SimdBackend backend, const T* boxes_n5, const Class* 
       run(kernels, CombineSum{});
   };
 #if PLANVIEW_X86_SIMD
-  // uint8 only: on float outputs the SIMD kernels measured no faster than the scalar
-  // ones on the paper scene (the float path writes the channel directly, tile by tile).
-  if (std::is_same<Out, std::uint8_t>::value && backend == SimdBackend::avx512) return with_op(Avx512CoverageKernels{});
+  // AVX2 for uint8 only: on float outputs it measured no faster than the scalar kernels
+  // on the paper scene (the float path writes the channel directly, tile by tile);
+  // the AVX-512 kernels measured about 10% faster there too.
+  if (backend == SimdBackend::avx512) return with_op(Avx512CoverageKernels{});
   if (std::is_same<Out, std::uint8_t>::value && backend == SimdBackend::avx2) return with_op(Avx2CoverageKernels{});
 #endif
   (void)backend;

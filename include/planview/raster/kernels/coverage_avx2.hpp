@@ -8,8 +8,8 @@
 // operations in the same order (no FMA; min/max where the scalar code has the
 // equivalent ternaries), so the output is bit-identical. Compiled with target
 // attributes, never with -mavx2 for the whole translation unit; coverage.hpp calls
-// them only on CPUs that have the instructions, and for uint8 outputs only (on float
-// outputs they measured no faster than the scalar kernels, BENCHMARKS.md).
+// them only on CPUs that have the instructions, the AVX2 ones for uint8 outputs only
+// (on float outputs they measured no faster than the scalar kernels).
 #pragma once
 
 #include "planview/detail/config.hpp"
