@@ -128,3 +128,40 @@ TEMPLATE_TEST_CASE("coverage: the AVX-512 kernels match the scalar kernels bit f
                                                                                 3000);
 }
 #endif
+
+TEST_CASE("render_coverage uint8: boxes beyond the first 128 and isolated boxes match the scalar kernels",
+          "[coverage][simd]") {
+  // 200 boxes of two classes: past the set-up head (128), so every box of a class with
+  // one there is accumulated; a third class holds only isolated boxes, written directly
+  // by the kernels that can.
+  BackendGuard guard;
+  std::mt19937_64 rng(4242);
+  const planview::PlanGridd grid(80, 96, -12.0, 12.0, 0.0, 20.0);
+  std::vector<double> flat;
+  std::vector<std::int32_t> classes;
+  for (int i = 0; i < 200; ++i) {
+    const planview::Boxd b = random_box<double>(rng, grid);
+    flat.insert(flat.end(), {b.x, b.y, b.yaw, b.length, b.width});
+    classes.push_back(std::int32_t(rng() % 2));
+  }
+  for (int i = 0; i < 6; ++i) {  // far apart: centres 4 m apart on a row, 1 m boxes
+    flat.insert(flat.end(), {-10.0 + 4.0 * i, 10.3, 0.3 * i, 1.0, 0.7});
+    classes.push_back(2);
+  }
+  const std::size_t n = classes.size(), size = static_cast<std::size_t>(3 * grid.num_pixels());
+  for (auto combine : {planview::CoverageCombine::sum, planview::CoverageCombine::max}) {
+    planview::set_simd_backend(planview::SimdBackend::scalar);
+    std::vector<std::uint8_t> expected(size, 7);
+    planview::render_coverage(flat.data(), classes.data(), n, grid, 3, expected.data(), combine);
+    std::size_t lit = 0;
+    for (std::size_t k = static_cast<std::size_t>(2 * grid.num_pixels()); k < size; ++k) lit += expected[k] > 0;
+    CHECK(lit > 50);  // the isolated boxes drew
+    for (planview::SimdBackend b : planview::supported_simd_backends()) {
+      planview::set_simd_backend(b);
+      std::vector<std::uint8_t> got(size, 9);
+      planview::render_coverage(flat.data(), classes.data(), n, grid, 3, got.data(), combine);
+      INFO("backend " << planview::simd_backend_name(b));
+      CHECK(same_bytes(got, expected));
+    }
+  }
+}

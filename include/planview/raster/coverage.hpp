@@ -9,6 +9,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -135,9 +136,28 @@ constexpr std::int64_t coverage_tile_pixels = 4096;
 /// Rows per accumulation tile at most (the per-row extents live on the stack too).
 constexpr std::int64_t coverage_tile_rows = 64;
 
+/// Marks (isolated[slot] = true) the head boxes of keys [p, q) whose pixel rectangles
+/// (rows [row_begin, row_end), columns [floor(umin), ceil(umax))) meet no other's: such
+/// a box shares no pixel with another box of its class.
+inline void mark_isolated_boxes(const CoverageHead& head, std::size_t p, std::size_t q, bool* isolated) {
+  for (std::size_t a = p; a < q; ++a) isolated[head.keys[a] & 255] = true;
+  for (std::size_t a = p; a < q; ++a) {
+    const CoverageQuad& qa = head.quad(a);
+    const double a0 = std::floor(qa.umin), a1 = std::ceil(qa.umax);
+    // keys are sorted by first row: b's rows begin at or after a's.
+    for (std::size_t b = a + 1; b < q && head.quad(b).row_begin < qa.row_end; ++b) {
+      const CoverageQuad& qb = head.quad(b);
+      if (std::floor(qb.umin) < a1 && a0 < std::ceil(qb.umax))
+        isolated[head.keys[a] & 255] = isolated[head.keys[b] & 255] = false;
+    }
+  }
+}
+
 /// uint8 output: per channel and tile, accumulate the exact combined coverage in
 /// double, then zero the tile of the output and store round(255 * coverage) where boxes
-/// drew, re-zeroing acc there.
+/// drew, re-zeroing acc there. With Kernels::direct_u8, a box that shares no pixel with
+/// another of its class is drawn straight into the zeroed tile instead (StoreU8: the
+/// same round(255 * a), as min(1, 0 + a) = max(0, a) = a for a in (0, 1]).
 template <typename Kernels, typename T, typename Class, typename Op>
 void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
                         const PlanGrid<T>& grid, int num_classes, std::uint8_t* out, Op op) {
@@ -150,6 +170,8 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
   double acc[coverage_tile_pixels];
   for (double& v : acc) v = 0;
   CoverageRowExtents extents[coverage_tile_rows];
+  bool isolated[coverage_chunk] = {};
+  const CoverageQuad* direct[coverage_chunk];
   std::size_t p = 0;
   for (int c = 0; c < num_classes; ++c) {
     std::uint8_t* channel = out + plane * c;
@@ -161,6 +183,8 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
       zero_output(channel, plane);
       continue;
     }
+    // Boxes beyond the head are not compared: with any, every box of the class accumulates.
+    if (Kernels::direct_u8 && !tail) mark_isolated_boxes(head, p, q, isolated);
     for (std::int64_t c0 = 0; c0 < width; c0 += tile_w) {
       const std::int64_t c1 = c0 + tile_w < width ? c0 + tile_w : width;
       const std::int64_t w = c1 - c0;
@@ -168,10 +192,16 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
       for (std::int64_t t0 = 0; t0 < height; t0 += tile_h) {
         const std::int64_t t1 = t0 + tile_h < height ? t0 + tile_h : height;
         for (std::int64_t r = 0; r < t1 - t0; ++r) extents[r].n = 0;
+        std::size_t num_direct = 0;
         auto draw = [&](const CoverageQuad& quad) {
           Kernels::draw_rows(quad, t0, t1, c0, c1, acc, w, t0, c0, op, extents);
         };
-        sweep.tile(t0, t1, draw);
+        sweep.tile(t0, t1, [&](const CoverageQuad& quad) {
+          if (isolated[static_cast<std::size_t>(&quad - head.quads)])
+            direct[num_direct++] = &quad;
+          else
+            draw(quad);
+        });
         if (tail)
           for (std::size_t k = head.head; k < n; ++k) {
             const std::size_t i = frame_box(order, k);
@@ -189,8 +219,13 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
           // The intervals are disjoint: store each, re-zeroing acc on the way.
           for (int k = 0; k < e.n; ++k) Kernels::store_u8(dst, src, e.lo[k], e.hi[k]);
         }
+        // The isolated boxes' pixels are no other box's: write them over the finished tile.
+        if constexpr (Kernels::direct_u8)
+          for (std::size_t k = 0; k < num_direct; ++k)
+            Kernels::draw_rows(*direct[k], t0, t1, c0, c1, channel, width, 0, 0, StoreU8{});
       }
     }
+    for (std::size_t a = p; a < q; ++a) isolated[head.keys[a] & 255] = false;
     p = q;
   }
 }

@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "planview/box.hpp"
 #include "planview/detail/config.hpp"
@@ -240,9 +241,22 @@ struct CombineMax {
   }
 };
 
+/// The write of a box that alone reaches its pixels, into a zeroed uint8 output:
+/// round(255 * a), as the uint8 path stores min(1, 0 + a) (or max(0, a)) of a in (0, 1].
+struct StoreU8 {
+  PLANVIEW_ALWAYS_INLINE void operator()(std::uint8_t& dst, double a) const {
+    dst = static_cast<std::uint8_t>(a * 255.0 + 0.5);
+  }
+  PLANVIEW_ALWAYS_INLINE void fill(std::uint8_t* dst, std::int64_t n, double a) const {
+    std::memset(dst, static_cast<std::uint8_t>(a * 255.0 + 0.5), static_cast<std::size_t>(n));
+  }
+};
+
 /// The scalar kernels of the coverage path, the reference that every SIMD kernel
 /// (kernels/coverage_avx2.hpp) matches bit for bit.
 struct ScalarCoverageKernels {
+  /// The reference accumulates every box (no direct uint8 writes).
+  static constexpr bool direct_u8 = false;
   /// The exact coverage of the columns [from, to) of one row whose pieces are
   /// p[0, np), combined into row[c] with op where it is > 0: start plus, in edge
   /// order, what each piece of the given side adds (side > 0: the left pieces, h > 0;

@@ -1,15 +1,17 @@
 // SIMD kernels of the coverage path. AVX2: a box's rows with its four edges in the
 // four lanes (coverage_box.hpp's draw_coverage_rows, without branching on which
-// edges a row meets) and its partial columns four at a time. AVX-512: the same rows,
-// with a row's left and right runs of partial columns in one eight-lane vector and
-// masked loads and stores instead of branches on the runs' lengths. Both convert to
-// uint8 eight or sixteen pixels at a time. They evaluate the scalar kernels'
-// formulas (ScalarCoverageKernels, piece_partial) lane by lane with the same
-// operations in the same order (no FMA; min/max where the scalar code has the
-// equivalent ternaries), so the output is bit-identical. Compiled with target
-// attributes, never with -mavx2 for the whole translation unit; coverage.hpp calls
-// them only on CPUs that have the instructions, the AVX2 ones for uint8 outputs only
-// (on float outputs they measured no faster than the scalar kernels).
+// edges a row meets) and its partial columns four at a time. AVX-512: eight rows of a
+// box set up at once, a row's left and right runs of partial columns in one
+// eight-lane vector, masked loads and stores instead of branches on the runs'
+// lengths, and the boxes that share no pixel with another of their class written
+// straight into uint8 outputs (StoreU8). Both convert the accumulator to uint8 eight
+// or sixteen pixels at a time. They evaluate the scalar kernels' formulas
+// (ScalarCoverageKernels, piece_partial) lane by lane with the same operations in the
+// same order (no FMA; min/max where the scalar code has the equivalent ternaries), so
+// the output is bit-identical. Compiled with target attributes, never with -mavx2 for
+// the whole translation unit; coverage.hpp calls them only on CPUs that have the
+// instructions, the AVX2 ones for uint8 outputs only (on float outputs they measured
+// no faster than the scalar kernels).
 #pragma once
 
 #include "planview/detail/config.hpp"
@@ -325,9 +327,15 @@ PLANVIEW_ALWAYS_INLINE __m512d halves(const double* a, int i, const double* b, i
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 PLANVIEW_ALWAYS_INLINE void combine8(Acc* dst, __m512d v, __mmask8 k, Op) {
-  static_assert(std::is_same<Op, CombineSum>::value || std::is_same<Op, CombineMax>::value,
-                "the AVX-512 coverage kernels combine by sum or max");
-  if constexpr (std::is_same<Acc, double>::value) {
+  static_assert(
+      std::is_same<Op, CombineSum>::value || std::is_same<Op, CombineMax>::value || std::is_same<Op, StoreU8>::value,
+      "the AVX-512 coverage kernels combine by sum or max, or store uint8");
+  if constexpr (std::is_same<Op, StoreU8>::value) {
+    static_assert(std::is_same<Acc, std::uint8_t>::value, "StoreU8 writes uint8 pixels");
+    const __m256i i = _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(v, _mm512_set1_pd(255.0)), _mm512_set1_pd(0.5)));
+    const __m128i bytes = _mm512_cvtepi32_epi8(_mm512_castsi256_si512(i));  // in [0, 255]; lanes 8..15 unused
+    _mm512_mask_storeu_epi8(dst, __mmask64(k), _mm512_castsi128_si512(bytes));
+  } else if constexpr (std::is_same<Acc, double>::value) {
     const __m512d d = _mm512_maskz_loadu_pd(k, dst);
     __m512d r;
     if constexpr (std::is_same<Op, CombineSum>::value)
@@ -348,10 +356,20 @@ PLANVIEW_ALWAYS_INLINE void combine8(Acc* dst, __m512d v, __mmask8 k, Op) {
   }
 }
 
-/// op.fill(dst, n, a) for n >= 1, eight pixels per step.
+/// op.fill(dst, n, a) for n >= 1, eight pixels per step (64 for StoreU8).
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 PLANVIEW_ALWAYS_INLINE void fill8(Acc* dst, std::int64_t n, double a, Op op) {
+  if constexpr (std::is_same<Op, StoreU8>::value) {
+    const __m512i b = _mm512_set1_epi8(char(static_cast<std::uint8_t>(a * 255.0 + 0.5)));
+    std::int64_t x = 0;
+    do {
+      const std::int64_t left = n - x;
+      _mm512_mask_storeu_epi8(dst + x, left >= 64 ? ~__mmask64(0) : _bzhi_u64(~0ull, unsigned(left)), b);
+      x += 64;
+    } while (x < n);
+    return;
+  }
   const __m512d v = _mm512_set1_pd(a);
   std::int64_t x = 0;
   do {
@@ -499,7 +517,7 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     for (; slots == 2 && il < 2; ++il) left_edge[il] = -1;
     for (; slots == 2 && ir < 2; ++ir) right_edge[ir] = -1;
   }
-  auto field = [&](const double (*f)[8], int edge, const double* none) { return edge >= 0 ? f[edge] : none; };
+  auto field = [&](const double(*f)[8], int edge, const double* none) { return edge >= 0 ? f[edge] : none; };
   for (std::int64_t r0 = r_begin; r0 < r_end; r0 += 8) {
     const int rows = int(std::min<std::int64_t>(8, r_end - r0));
     blk.setup(vk, uk, slope, v_lo, v_hi, u_at_lo, u_at_hi, down, sloped, r0, rows, cbd, ced);
@@ -611,6 +629,8 @@ inline void coverage_store_u8(std::uint8_t* dst, double* src, std::int64_t lo, s
 /// The AVX-512 kernels of the coverage path: avx512::draw_coverage_rows and the
 /// uint8 conversion.
 struct Avx512CoverageKernels {
+  /// Boxes alone on their pixels are written straight into uint8 outputs.
+  static constexpr bool direct_u8 = true;
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
@@ -625,6 +645,7 @@ struct Avx512CoverageKernels {
 
 /// The AVX2 kernels of the coverage path.
 struct Avx2CoverageKernels {
+  static constexpr bool direct_u8 = false;
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
