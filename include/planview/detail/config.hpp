@@ -25,6 +25,19 @@
 #define PLANVIEW_TARGET(isa)
 #endif
 
+// GCC 12's 512-bit intrinsics read an undefined placeholder (harmless), which
+// -Wmaybe-uninitialized reports at every instantiation: the AVX-512 kernels sit
+// between these two macros.
+#if defined(__GNUC__) && !defined(__clang__)
+#define PLANVIEW_AVX512_WARNINGS_BEGIN                                                       \
+  _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wmaybe-uninitialized\"") \
+      _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
+#define PLANVIEW_AVX512_WARNINGS_END _Pragma("GCC diagnostic pop")
+#else
+#define PLANVIEW_AVX512_WARNINGS_BEGIN
+#define PLANVIEW_AVX512_WARNINGS_END
+#endif
+
 // NEON (Advanced SIMD) is part of every AArch64 CPU: its kernel needs no CPUID check
 // and no target attribute.
 #if defined(__aarch64__) && defined(__ARM_NEON) && (defined(__GNUC__) || defined(__clang__)) && \

@@ -293,13 +293,7 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
 
 namespace avx512 {
 
-// GCC 12's 512-bit intrinsics read an undefined placeholder (harmless), which
-// -Wmaybe-uninitialized reports at every instantiation.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#endif
+PLANVIEW_AVX512_WARNINGS_BEGIN
 
 /// avx2::piece_terms on eight columns.
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
@@ -596,9 +590,7 @@ inline void coverage_store_u8(std::uint8_t* dst, double* src, std::int64_t lo, s
   }
 }
 
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+PLANVIEW_AVX512_WARNINGS_END
 
 }  // namespace avx512
 

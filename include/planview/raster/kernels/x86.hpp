@@ -141,13 +141,7 @@ void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t ro
 
 namespace avx512 {
 
-// GCC 12's _mm512_broadcast_i64x4 reads an undefined placeholder (harmless), which
-// -Wmaybe-uninitialized reports at every instantiation.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#endif
+PLANVIEW_AVX512_WARNINGS_BEGIN
 
 /// The AVX-512 kernel: the AVX2 kernel's row arithmetic (four rows per step, which
 /// measured faster than eight on short boxes), with each span written by 64-byte
@@ -174,9 +168,7 @@ void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t ro
   }
 }
 
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+PLANVIEW_AVX512_WARNINGS_END
 
 }  // namespace avx512
 
