@@ -85,11 +85,11 @@ PLANVIEW_ALWAYS_INLINE void combine4(Acc* dst, __m256d a, __m256d mask, Op) {
 /// k), and which lanes hold its left (descending) and right (ascending) edges.
 struct CoverageBoxLanes {
   __m256d vk, uk, slope, down, sloped, v_lo, v_hi, u_at_lo, u_at_hi;
-  // Slots: the lanes of the left and of the right edges in edge order, padded with
-  // lanes of the other side (masked out, adding +0). A rectangle has at most two
-  // of each; when rounding gives a side three, slots = 4 and slot k is lane k.
+  // Slots: the left and the right edges in edge order, -1 where a side has fewer
+  // (a missing piece, which adds +0). A rectangle has at most two of each; when
+  // rounding gives a side three, slots = 4 and slot k is edge k if it is of the side.
   int slots = 2;
-  int left_lane[4] = {0, 1, 2, 3}, right_lane[4] = {0, 1, 2, 3};
+  int left_edge[4] = {-1, -1, -1, -1}, right_edge[4] = {-1, -1, -1, -1};
 
   PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE explicit CoverageBoxLanes(const CoverageQuad& q) {
     vk = _mm256_loadu_pd(q.v);
@@ -104,25 +104,12 @@ struct CoverageBoxLanes {
     u_at_hi = _mm256_blendv_pd(uk, un, down);
     const int left = _mm256_movemask_pd(_mm256_and_pd(down, sloped));
     const int right = _mm256_movemask_pd(_mm256_andnot_pd(down, sloped));
+    slots = (__builtin_popcount(unsigned(left)) > 2 || __builtin_popcount(unsigned(right)) > 2) ? 4 : 2;
     int nl = 0, nr = 0;
     for (int k = 0; k < 4; ++k) {
-      if (left >> k & 1) {
-        if (nl < 2) left_lane[nl] = k;
-        ++nl;
-      }
-      if (right >> k & 1) {
-        if (nr < 2) right_lane[nr] = k;
-        ++nr;
-      }
+      if (left >> k & 1) left_edge[slots == 4 ? k : nl++] = k;
+      if (right >> k & 1) right_edge[slots == 4 ? k : nr++] = k;
     }
-    if (nl > 2 || nr > 2) {
-      slots = 4;
-      for (int k = 0; k < 4; ++k) left_lane[k] = right_lane[k] = k;
-      return;
-    }
-    // Pad with a lane outside the side's mask: the side's pieces mask it to +0.
-    for (; nl < 2; ++nl) left_lane[nl] = __builtin_ctz(~left & 15);
-    for (; nr < 2; ++nr) right_lane[nr] = __builtin_ctz(~right & 15);
   }
 };
 
@@ -238,6 +225,7 @@ PLANVIEW_ALWAYS_INLINE void partial_run(const CoverageRowFields& f, Acc* row, st
     __m256d a = a0;
     for (int j = 0; j < slots; ++j) {
       const int k = lanes[j];
+      if (k < 0) continue;  // a missing piece adds +0
       a = _mm256_add_pd(a, piece_terms(cd, _mm256_broadcast_sd(f.umin + k), _mm256_broadcast_sd(f.umax + k),
                                        _mm256_broadcast_sd(f.inv_w + k), _mm256_broadcast_sd(f.vertical + k),
                                        _mm256_broadcast_sd(f.h[s] + k), _mm256_broadcast_sd(f.c0[s] + k),
@@ -275,12 +263,12 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     if (rl.ie > rl.ib) {
       if (rl.cmin < rl.ib) {
         f.store_side(0, rl, rl.valid_down);
-        partial_run(f, row, rl.cmin, rl.ib, 0.0, 0, box.left_lane, box.slots, op);
+        partial_run(f, row, rl.cmin, rl.ib, 0.0, 0, box.left_edge, box.slots, op);
       }
       op.fill(row + rl.ib, rl.ie - rl.ib, rl.height < 1 ? rl.height : 1.0);
       if (rl.ie < rl.cmax) {
         f.store_side(1, rl, rl.valid_up);
-        partial_run(f, row, rl.ie, rl.cmax, rl.height, 1, box.right_lane, box.slots, op);
+        partial_run(f, row, rl.ie, rl.cmax, rl.height, 1, box.right_edge, box.slots, op);
       }
     } else {
       f.store_side(0, rl, rl.valid);
@@ -483,34 +471,9 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   alignas(64) static const double none_c[8] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL,
                                                HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL};
   CoverageRowBlock blk;
-  // The slots of each side: its edges in edge order (slots 2), or, when rounding gives
-  // a side three edges, all four edges with the other side's masked (slots 4).
-  int left_edge[4], right_edge[4];
-  int slots = 0;
-  {
-    int nl = 0, nr = 0;
-    for (int k = 0; k < 4; ++k) {
-      if (((sloped >> k) & 1) == 0) continue;
-      if ((down >> k) & 1)
-        ++nl;
-      else
-        ++nr;
-    }
-    slots = (nl > 2 || nr > 2) ? 4 : 2;
-    int il = 0, ir = 0;
-    for (int k = 0; k < 4; ++k) {
-      const bool s = (sloped >> k) & 1, d = (down >> k) & 1;
-      if (slots == 4) {
-        left_edge[k] = s && d ? k : -1;
-        right_edge[k] = s && !d ? k : -1;
-      } else {
-        if (s && d) left_edge[il++] = k;
-        if (s && !d) right_edge[ir++] = k;
-      }
-    }
-    for (; slots == 2 && il < 2; ++il) left_edge[il] = -1;
-    for (; slots == 2 && ir < 2; ++ir) right_edge[ir] = -1;
-  }
+  const int slots = box.slots;
+  const int* left_edge = box.left_edge;
+  const int* right_edge = box.right_edge;
   auto field = [&](const double(*f)[8], int edge, const double* none) { return edge >= 0 ? f[edge] : none; };
   for (std::int64_t r0 = r_begin; r0 < r_end; r0 += 8) {
     const int rows = int(std::min<std::int64_t>(8, r_end - r0));
