@@ -136,28 +136,69 @@ constexpr std::int64_t coverage_tile_pixels = 4096;
 /// Rows per accumulation tile at most (the per-row extents live on the stack too).
 constexpr std::int64_t coverage_tile_rows = 64;
 
-/// Marks (isolated[slot] = true) the head boxes of keys [p, q) whose pixel rectangles
-/// (rows [row_begin, row_end), columns [floor(umin), ceil(umax))) meet no other's: such
-/// a box shares no pixel with another box of its class.
-inline void mark_isolated_boxes(const CoverageHead& head, std::size_t p, std::size_t q, bool* isolated) {
-  for (std::size_t a = p; a < q; ++a) isolated[head.keys[a] & 255] = true;
+/// Rows [begin, end) of a box that may share pixels with another box of its class:
+/// they accumulate; its other rows are drawn straight into a uint8 output.
+struct CoverageSharedRows {
+  std::int64_t begin = 0, end = 0;  // empty when end <= begin
+  void add(std::int64_t b, std::int64_t e) {
+    if (end <= begin) {
+      begin = b;
+      end = e;
+    } else {
+      begin = std::min(begin, b);
+      end = std::max(end, e);
+    }
+  }
+};
+
+/// For the head boxes of keys [p, q), shared[slot] (slot = keys[k] & 255): the hull of the rows in which
+/// the box's pixel rectangle (rows [row_begin, row_end), columns [floor(umin),
+/// ceil(umax))) meets another's. Outside them no other box of the class reaches
+/// the box's pixels.
+inline void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_t q, CoverageSharedRows* shared) {
+  double col0[coverage_chunk], col1[coverage_chunk];  // by slot, as shared
   for (std::size_t a = p; a < q; ++a) {
-    const CoverageQuad& qa = head.quad(a);
-    const double a0 = std::floor(qa.umin), a1 = std::ceil(qa.umax);
+    const std::size_t i = head.keys[a] & 255;
+    shared[i] = CoverageSharedRows{};
+    col0[i] = std::floor(head.quads[i].umin);
+    col1[i] = std::ceil(head.quads[i].umax);
+  }
+  for (std::size_t a = p; a < q; ++a) {
+    const std::size_t i = head.keys[a] & 255;
+    const CoverageQuad& qa = head.quads[i];
     // keys are sorted by first row: b's rows begin at or after a's.
     for (std::size_t b = a + 1; b < q && head.quad(b).row_begin < qa.row_end; ++b) {
-      const CoverageQuad& qb = head.quad(b);
-      if (std::floor(qb.umin) < a1 && a0 < std::ceil(qb.umax))
-        isolated[head.keys[a] & 255] = isolated[head.keys[b] & 255] = false;
+      const std::size_t j = head.keys[b] & 255;
+      if (!(col0[j] < col1[i] && col0[i] < col1[j])) continue;
+      const CoverageQuad& qb = head.quads[j];
+      const std::int64_t r0 = qb.row_begin, r1 = std::min(qa.row_end, qb.row_end);
+      shared[i].add(r0, r1);
+      shared[j].add(r0, r1);
     }
+  }
+}
+
+/// Stores the accumulated rows [t0, t1) x [c0, c0 + w) of acc into channel where
+/// boxes drew (extents), re-zeroing acc there.
+template <typename Kernels>
+void store_coverage_tile(std::uint8_t* channel, std::int64_t width, double* acc, std::int64_t w, std::int64_t t0,
+                         std::int64_t t1, std::int64_t c0, const CoverageRowExtents* extents) {
+  for (std::int64_t r = t0; r < t1; ++r) {
+    std::uint8_t* dst = channel + r * width;
+    const CoverageRowExtents& e = extents[r - t0];
+    double* src = acc + (r - t0) * w - c0;
+    // The intervals are disjoint: store each, re-zeroing acc on the way.
+    for (int k = 0; k < e.n; ++k) Kernels::store_u8(dst, src, e.lo[k], e.hi[k]);
   }
 }
 
 /// uint8 output: per channel and tile, accumulate the exact combined coverage in
 /// double, then zero the tile of the output and store round(255 * coverage) where boxes
-/// drew, re-zeroing acc there. With Kernels::direct_u8, a box that shares no pixel with
-/// another of its class is drawn straight into the zeroed tile instead (StoreU8: the
-/// same round(255 * a), as min(1, 0 + a) = max(0, a) = a for a in (0, 1]).
+/// drew, re-zeroing acc there. With Kernels::direct_u8 (and no boxes beyond the
+/// head), the channel is zeroed at once, only the rows of boxes that may share
+/// pixels with another of their class accumulate, and every other row is drawn
+/// straight into the output (StoreU8: the same round(255 * a), as min(1, 0 + a) =
+/// max(0, a) = a for a in (0, 1]).
 template <typename Kernels, typename T, typename Class, typename Op>
 void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
                         const PlanGrid<T>& grid, int num_classes, std::uint8_t* out, Op op) {
@@ -170,8 +211,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
   double acc[coverage_tile_pixels];
   for (double& v : acc) v = 0;
   CoverageRowExtents extents[coverage_tile_rows];
-  bool isolated[coverage_chunk] = {};
-  const CoverageQuad* direct[coverage_chunk];
+  CoverageSharedRows shared[coverage_chunk];
   std::size_t p = 0;
   for (int c = 0; c < num_classes; ++c) {
     std::uint8_t* channel = out + plane * c;
@@ -184,7 +224,11 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
       continue;
     }
     // Boxes beyond the head are not compared: with any, every box of the class accumulates.
-    if (Kernels::direct_u8 && !tail) mark_isolated_boxes(head, p, q, isolated);
+    const bool direct = Kernels::direct_u8 && !tail;
+    if (direct) {
+      zero_output(channel, plane);
+      mark_shared_rows(head, p, q, shared);
+    }
     for (std::int64_t c0 = 0; c0 < width; c0 += tile_w) {
       const std::int64_t c1 = c0 + tile_w < width ? c0 + tile_w : width;
       const std::int64_t w = c1 - c0;
@@ -192,40 +236,49 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
       for (std::int64_t t0 = 0; t0 < height; t0 += tile_h) {
         const std::int64_t t1 = t0 + tile_h < height ? t0 + tile_h : height;
         for (std::int64_t r = 0; r < t1 - t0; ++r) extents[r].n = 0;
-        std::size_t num_direct = 0;
-        auto draw = [&](const CoverageQuad& quad) {
-          Kernels::draw_rows(quad, t0, t1, c0, c1, acc, w, t0, c0, op, extents);
-        };
+        bool drew = false;
         sweep.tile(t0, t1, [&](const CoverageQuad& quad) {
-          if (isolated[static_cast<std::size_t>(&quad - head.quads)])
-            direct[num_direct++] = &quad;
-          else
-            draw(quad);
-        });
-        if (tail)
-          for (std::size_t k = head.head; k < n; ++k) {
-            const std::size_t i = frame_box(order, k);
-            if (static_cast<std::int64_t>(classes[i]) == c) draw(setup_coverage_quad(coverage_box_at(boxes_n5, i), g));
+          std::int64_t r0 = t0, r1 = t1;
+          if (direct) {
+            const CoverageSharedRows& s = shared[static_cast<std::size_t>(&quad - head.quads)];
+            r0 = std::max(r0, s.begin);
+            r1 = std::min(r1, s.end);
+            if (r0 >= r1) return;
           }
+          Kernels::draw_rows(quad, r0, r1, c0, c1, acc, w, t0, c0, op, extents);
+          drew = true;
+        });
+        if (direct) {
+          if (drew) store_coverage_tile<Kernels>(channel, width, acc, w, t0, t1, c0, extents);
+          continue;
+        }
+        for (std::size_t k = head.head; k < n && tail; ++k) {
+          const std::size_t i = frame_box(order, k);
+          if (static_cast<std::int64_t>(classes[i]) == c)
+            Kernels::draw_rows(setup_coverage_quad(coverage_box_at(boxes_n5, i), g), t0, t1, c0, c1, acc, w, t0, c0, op,
+                               extents);
+        }
         // Zero the tile (one memset when it spans whole rows), then store what the boxes drew.
         if (w == width)
           zero_output(channel + t0 * width, (t1 - t0) * width);
         else
           for (std::int64_t r = t0; r < t1; ++r) zero_output(channel + r * width + c0, w);
-        for (std::int64_t r = t0; r < t1; ++r) {
-          std::uint8_t* dst = channel + r * width;
-          const CoverageRowExtents& e = extents[r - t0];
-          double* src = acc + (r - t0) * w - c0;
-          // The intervals are disjoint: store each, re-zeroing acc on the way.
-          for (int k = 0; k < e.n; ++k) Kernels::store_u8(dst, src, e.lo[k], e.hi[k]);
-        }
-        // The isolated boxes' pixels are no other box's: write them over the finished tile.
-        if constexpr (Kernels::direct_u8)
-          for (std::size_t k = 0; k < num_direct; ++k)
-            Kernels::draw_rows(*direct[k], t0, t1, c0, c1, channel, width, 0, 0, StoreU8{});
+        store_coverage_tile<Kernels>(channel, width, acc, w, t0, t1, c0, extents);
       }
     }
-    for (std::size_t a = p; a < q; ++a) isolated[head.keys[a] & 255] = false;
+    // The rows no other box reaches, straight into the channel.
+    if constexpr (Kernels::direct_u8)
+      if (direct)
+        for (std::size_t a = p; a < q; ++a) {
+          const CoverageQuad& quad = head.quad(a);
+          const CoverageSharedRows& s = shared[head.keys[a] & 255];
+          if (s.end <= s.begin) {
+            Kernels::draw_rows(quad, quad.row_begin, quad.row_end, 0, width, channel, width, 0, 0, StoreU8{});
+          } else {
+            Kernels::draw_rows(quad, quad.row_begin, s.begin, 0, width, channel, width, 0, 0, StoreU8{});
+            Kernels::draw_rows(quad, s.end, quad.row_end, 0, width, channel, width, 0, 0, StoreU8{});
+          }
+        }
     p = q;
   }
 }

@@ -3,19 +3,19 @@
 //
 // Pixel units: u = (X - x0) / sx, v = (y1 - Y) / sy, so pixel (r, c) is the unit
 // square [c, c + 1] x [r, r + 1]. The box is a quadrilateral in these units. Within
-// row strip [r, r + 1], each of its four edges clipped to the strip is a piece;
-// the area of column c covered by the box is the signed sum over the pieces of
-// the area of the cell [c, c + 1] that lies to the right of the piece (the
-// font-rs / stb_truetype v2 accumulation, in closed form per cell): a piece of
+// row strip [r, r + 1], each of its four edges clipped to the strip is a piece of
 // signed height h (+ for the descending, left, edges, - for the ascending, right,
-// ones) and u extent [umin, umax] of width w adds, with lo = max(umin, c) and
-// hi = min(umax, c + 1),
-//   h * ((lo - umin) / w + (hi - lo) / w * (c + 1 - (lo + hi) / 2)),
-// (its part left of the cell, whole, and its part within the cell, a linear edge
-// being uniform in u, times the mean fraction of the cell right of it), 0 left of
-// the piece and h right of it. A vertical piece (w = 0) adds h * (c + 1 - u) to its
-// column. Columns between the left and the right pieces are filled with the row's
-// height without any per-pixel work. Geometry runs in double whatever the box scalar is.
+// ones) over the u extent [umin, umin + w]. The area of the strip's part of the box
+// left of the vertical line u = x is the sum over the pieces of h times the ramp
+// integral (the font-rs / stb_truetype v2 accumulation, in closed form)
+//   S(x) = (m - t) + t^2 / (2 w),  m = max(x - umin, 0),  t = min(m, w)
+// (the part of the piece's height left of u rises linearly from 0 at umin to 1 at
+// umin + w; a vertical piece, w = 0, has S(x) = m), so column c covers
+// A(c + 1) - A(c) of the pixel, A being that sum. The columns between the left and
+// the right pieces are filled with the row's height without any per-pixel work; a
+// run of columns left of them sums the left pieces only, and a run right of them
+// the height plus the right pieces' ramps. Geometry runs in double whatever the box
+// scalar is.
 #pragma once
 
 #include <algorithm>
@@ -142,31 +142,32 @@ CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
 struct CoveragePiece {
   double h;             // signed height: + for a left (descending) edge, - for a right one
   double umin, umax;    // its column extent in pixel units
-  double inv_w;         // 1 / (umax - umin), or 0 for a vertical piece
-  double vertical;      // 1 for a vertical piece (umax - umin <= coverage_min_width), else 0
+  double w;             // umax - umin
+  double kh;            // h / (2 w), or 0 for a vertical piece (w <= coverage_min_width)
   std::int64_t c0, c1;  // its partial columns: before c0 it adds 0, from c1 on its whole height h
 };
 
-/// Pieces narrower than this (pixels) count as vertical: 1 / w stays finite, and the
-/// error, below h * 1e-200, is far below any rounding.
+/// Pieces narrower than this (pixels) count as vertical: their ramp's quadratic
+/// part, below h * 1e-200, is far below any rounding.
 constexpr double coverage_min_width = 1e-200;
 
-/// Sets the piece's inv_w and vertical from its extent (the SIMD kernels compute
+/// Sets the piece's w and kh from its extent and height (the SIMD kernels compute
 /// the same lane by lane).
-PLANVIEW_ALWAYS_INLINE void set_piece_width(CoveragePiece& p) {
-  const double w = p.umax - p.umin;
-  const bool wide = w > coverage_min_width;
-  p.inv_w = wide ? 1 / w : 0.0;
-  p.vertical = wide ? 0.0 : 1.0;
+PLANVIEW_ALWAYS_INLINE void set_piece_ramp(CoveragePiece& p) {
+  p.w = p.umax - p.umin;
+  p.kh = p.w > coverage_min_width ? p.h * (0.5 / p.w) : 0.0;
 }
 
-/// What piece p adds to column c (see the file comment), for c0 <= c < c1: the
-/// SIMD kernels evaluate exactly these operations in this order.
-PLANVIEW_ALWAYS_INLINE double piece_partial(const CoveragePiece& p, double c) {
-  const double right = c + 1;
-  const double lo = p.umin > c ? p.umin : c, hi = p.umax < right ? p.umax : right;
-  const double before = (lo - p.umin) * p.inv_w, within = (hi - lo) * p.inv_w + p.vertical;
-  return p.h * (before + within * (right - (lo + hi) * 0.5));
+/// h * S(x), the piece's share of the area left of u = x (see the file comment):
+/// the SIMD kernels evaluate exactly these operations in this order (max and min
+/// for the ternaries).
+PLANVIEW_ALWAYS_INLINE double piece_ramp(double x, double umin, double w, double h, double kh) {
+  const double d = x - umin;
+  const double m = d > 0 ? d : 0.0, t = m < w ? m : w;
+  return h * (m - t) + (t * kh) * t;
+}
+PLANVIEW_ALWAYS_INLINE double piece_ramp(const CoveragePiece& p, double x) {
+  return piece_ramp(x, p.umin, p.w, p.h, p.kh);
 }
 
 /// Up to four disjoint column intervals [lo, hi) of one row that boxes wrote (an
@@ -258,23 +259,30 @@ struct ScalarCoverageKernels {
   /// The reference accumulates every box (no direct uint8 writes).
   static constexpr bool direct_u8 = false;
   /// The exact coverage of the columns [from, to) of one row whose pieces are
-  /// p[0, np), combined into row[c] with op where it is > 0: start plus, in edge
-  /// order, what each piece of the given side adds (side > 0: the left pieces, h > 0;
-  /// side < 0: the right ones; 0: all). Columns between the left and the right pieces
-  /// take the left pieces' whole heights as start and the right pieces only.
+  /// p[0, np), combined into row[c] with op where it is > 0: start + (A(c + 1) -
+  /// A(c)), A(x) summing from 0 piece_ramp of each piece of the given side (side > 0:
+  /// the left pieces, h > 0; side < 0: the right ones; 0: the left ones, then the
+  /// right ones), each side in edge order. Columns between the left and the right
+  /// pieces take the left pieces' whole heights as start and the right pieces only.
   template <typename Acc, typename Op>
   static void partial(const CoveragePiece* p, int np, std::int64_t from, std::int64_t to, double start, int side,
                       Acc* row, Op op) {
+    auto area_left_of = [&](double x) {
+      double a = 0;
+      if (side >= 0)
+        for (int i = 0; i < np; ++i)
+          if (p[i].h > 0) a += piece_ramp(p[i], x);
+      if (side <= 0)
+        for (int i = 0; i < np; ++i)
+          if (!(p[i].h > 0)) a += piece_ramp(p[i], x);
+      return a;
+    };
+    double before = area_left_of(double(from));
     for (std::int64_t c = from; c < to; ++c) {
-      double a = start;
-      for (int i = 0; i < np; ++i) {
-        if ((side > 0 && !(p[i].h > 0)) || (side < 0 && p[i].h > 0)) continue;
-        if (c >= p[i].c1)
-          a += p[i].h;
-        else if (c >= p[i].c0)
-          a += piece_partial(p[i], double(c));
-      }
+      const double after = area_left_of(double(c + 1));
+      const double a = start + (after - before);
       if (a > 0) op(row[c], a < 1 ? a : 1.0);
+      before = after;
     }
   }
   /// dst[x] = round(255 * src[x]) for x in [lo, hi), src in [0, 1]; then src[x] = 0.
@@ -327,7 +335,7 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
       piece.h = down ? hi - lo : lo - hi;
       piece.umin = u_lo < u_hi ? u_lo : u_hi;
       piece.umax = u_lo < u_hi ? u_hi : u_lo;
-      set_piece_width(piece);
+      set_piece_ramp(piece);
       // Its partial columns [c0, c1), clamped to [c_begin, c_end]: left of c0 it
       // contributes 0, from c1 on its whole height.
       const double lo_u = piece.umin > cb ? (piece.umin < ce ? piece.umin : ce) : cb;

@@ -118,7 +118,7 @@ struct CoverageBoxLanes {
 /// An edge that misses the row becomes a piece of height +0 with c0 = c1 = +inf,
 /// which adds +0 to every column.
 struct CoverageRowLanes {
-  __m256d h, umin, umax, c0, c1, inv_w, vertical, valid, valid_down, valid_up;
+  __m256d h, umin, umax, c0, c1, w, kh, valid, valid_down, valid_up;
   std::int64_t cmin, cmax, ib, ie;  // partial columns [cmin, ib) and [ie, cmax); [ib, ie) full
   double height;
 
@@ -155,83 +155,60 @@ struct CoverageRowLanes {
     height = sum_in_order(_mm256_and_pd(h, valid_down));  // (0 + h) for each left piece, in order
     ib = std::min(std::max(full_begin, cmin), cmax);
     ie = std::min(std::max(full_end, ib), cmax);
-    // set_piece_width, lane by lane.
-    const __m256d w = _mm256_sub_pd(umax, umin);
-    const __m256d wide = _mm256_cmp_pd(w, _mm256_set1_pd(coverage_min_width), _CMP_GT_OQ);
-    inv_w = _mm256_and_pd(_mm256_div_pd(one, w), wide);
-    vertical = _mm256_andnot_pd(wide, one);
+    // set_piece_ramp, lane by lane; an edge that misses the row gets the ramp of no
+    // piece (umin = +inf, w = h = kh = +0), which is +0 everywhere.
+    const __m256d wk = _mm256_sub_pd(umax, umin);
+    const __m256d ramp = _mm256_and_pd(valid, _mm256_cmp_pd(wk, _mm256_set1_pd(coverage_min_width), _CMP_GT_OQ));
+    kh = _mm256_and_pd(_mm256_mul_pd(h, _mm256_div_pd(_mm256_set1_pd(0.5), wk)), ramp);  // h * (0.5 / w)
+    w = _mm256_and_pd(wk, valid);
+    umin = _mm256_blendv_pd(inf, umin, valid);
     return true;
-  }
-  /// The pieces of one side (mask m) as height, c0, c1: the others become height +0
-  /// from column +inf on.
-  PLANVIEW_TARGET("avx2")
-  PLANVIEW_ALWAYS_INLINE void side(__m256d m, __m256d& sh, __m256d& s0, __m256d& s1) const {
-    const __m256d inf = _mm256_set1_pd(HUGE_VAL);
-    sh = _mm256_and_pd(h, m);
-    s0 = _mm256_blendv_pd(inf, c0, m);
-    s1 = _mm256_blendv_pd(inf, c1, m);
   }
 };
 
-/// piece_partial and ScalarCoverageKernels::partial's selection for one piece on
-/// the columns cd (one per lane), as vectors of 4 (V = __m256d) lanes.
+/// piece_ramp on four lanes.
 PLANVIEW_TARGET("avx2")
-PLANVIEW_ALWAYS_INLINE __m256d piece_terms(__m256d cd, __m256d umin, __m256d umax, __m256d inv, __m256d vert, __m256d h,
-                                           __m256d c0, __m256d c1) {
-  const __m256d one = _mm256_set1_pd(1.0), half = _mm256_set1_pd(0.5);
-  const __m256d right = _mm256_add_pd(cd, one);
-  const __m256d l = _mm256_max_pd(umin, cd),
-                g = _mm256_min_pd(umax, right);  // umin > c ? umin : c; umax < r ? umax : r
-  const __m256d before = _mm256_mul_pd(_mm256_sub_pd(l, umin), inv);
-  const __m256d within = _mm256_add_pd(_mm256_mul_pd(_mm256_sub_pd(g, l), inv), vert);
-  const __m256d mid = _mm256_mul_pd(_mm256_add_pd(l, g), half);
-  __m256d t = _mm256_mul_pd(h, _mm256_add_pd(before, _mm256_mul_pd(within, _mm256_sub_pd(right, mid))));
-  t = _mm256_blendv_pd(t, h, _mm256_cmp_pd(cd, c1, _CMP_GE_OQ));
-  return _mm256_blendv_pd(t, _mm256_setzero_pd(), _mm256_cmp_pd(cd, c0, _CMP_LT_OQ));
+PLANVIEW_ALWAYS_INLINE __m256d piece_ramp4(__m256d x, __m256d umin, __m256d w, __m256d h, __m256d kh) {
+  const __m256d m = _mm256_max_pd(_mm256_sub_pd(x, umin), _mm256_setzero_pd());  // d > 0 ? d : 0
+  const __m256d t = _mm256_min_pd(m, w);                                         // m < w ? m : w
+  return _mm256_add_pd(_mm256_mul_pd(h, _mm256_sub_pd(m, t)), _mm256_mul_pd(_mm256_mul_pd(t, kh), t));
 }
 
-/// One row's pieces in memory, for broadcasts: the shared fields, and per side
-/// (0: left or all, 1: right) height, c0, c1.
+/// One row's pieces in memory, for broadcasts: their ramps, edge by edge.
 struct CoverageRowFields {
-  alignas(32) double umin[4], umax[4], inv_w[4], vertical[4];
-  alignas(32) double h[2][4], c0[2][4], c1[2][4];
+  alignas(32) double umin[4], w[4], h[4], kh[4];
 
-  PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE void store_shared(const CoverageRowLanes& row) {
+  PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE void store(const CoverageRowLanes& row) {
     _mm256_store_pd(umin, row.umin);
-    _mm256_store_pd(umax, row.umax);
-    _mm256_store_pd(inv_w, row.inv_w);
-    _mm256_store_pd(vertical, row.vertical);
-  }
-  PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE void store_side(int s, const CoverageRowLanes& row, __m256d m) {
-    __m256d sh, s0, s1;
-    row.side(m, sh, s0, s1);
-    _mm256_store_pd(h[s], sh);
-    _mm256_store_pd(c0[s], s0);
-    _mm256_store_pd(c1[s], s1);
+    _mm256_store_pd(w, row.w);
+    _mm256_store_pd(h, row.h);
+    _mm256_store_pd(kh, row.kh);
   }
 };
 
 /// ScalarCoverageKernels::partial over columns [from, to) of row, from `start`, four
-/// columns per step: the pieces of side s of f, in the slots `lanes`, summed in order.
+/// columns per step: A(c) and A(c + 1) sum the ramps of the pieces in the slots
+/// `edges` (-1: none), in order.
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2")
 PLANVIEW_ALWAYS_INLINE void partial_run(const CoverageRowFields& f, Acc* row, std::int64_t from, std::int64_t to,
-                                        double start, int s, const int* lanes, int slots, Op op) {
+                                        double start, const int* edges, int n, Op op) {
   const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
   const __m256d steps = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
   const __m256d end = _mm256_set1_pd(double(to)), a0 = _mm256_set1_pd(start);
   for (std::int64_t c = from; c < to; c += 4) {
-    const __m256d cd = _mm256_add_pd(_mm256_set1_pd(double(c)), steps);
-    __m256d a = a0;
-    for (int j = 0; j < slots; ++j) {
-      const int k = lanes[j];
+    const __m256d x = _mm256_add_pd(_mm256_set1_pd(double(c)), steps), x1 = _mm256_add_pd(x, one);
+    __m256d before = zero, after = zero;
+    for (int j = 0; j < n; ++j) {
+      const int k = edges[j];
       if (k < 0) continue;  // a missing piece adds +0
-      a = _mm256_add_pd(a, piece_terms(cd, _mm256_broadcast_sd(f.umin + k), _mm256_broadcast_sd(f.umax + k),
-                                       _mm256_broadcast_sd(f.inv_w + k), _mm256_broadcast_sd(f.vertical + k),
-                                       _mm256_broadcast_sd(f.h[s] + k), _mm256_broadcast_sd(f.c0[s] + k),
-                                       _mm256_broadcast_sd(f.c1[s] + k)));
+      const __m256d umin = _mm256_broadcast_sd(f.umin + k), w = _mm256_broadcast_sd(f.w + k);
+      const __m256d h = _mm256_broadcast_sd(f.h + k), kh = _mm256_broadcast_sd(f.kh + k);
+      before = _mm256_add_pd(before, piece_ramp4(x, umin, w, h, kh));
+      after = _mm256_add_pd(after, piece_ramp4(x1, umin, w, h, kh));
     }
-    const __m256d mask = _mm256_and_pd(_mm256_cmp_pd(a, zero, _CMP_GT_OQ), _mm256_cmp_pd(cd, end, _CMP_LT_OQ));
+    const __m256d a = _mm256_add_pd(a0, _mm256_sub_pd(after, before));
+    const __m256d mask = _mm256_and_pd(_mm256_cmp_pd(a, zero, _CMP_GT_OQ), _mm256_cmp_pd(x, end, _CMP_LT_OQ));
     combine4(row + c, _mm256_min_pd(a, one), mask, op);  // a < 1 ? a : 1
   }
 }
@@ -254,25 +231,23 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   const double cbd = double(c_begin), ced = double(c_end);
   CoverageRowFields f;
   CoverageRowLanes rl;
+  // The run of a row without full columns sums the left pieces, then the right ones.
+  int both[8];
+  for (int s = 0; s < box.slots; ++s) {
+    both[s] = box.left_edge[s];
+    both[box.slots + s] = box.right_edge[s];
+  }
   for (std::int64_t r = r_begin; r < r_end; ++r) {
     if (!rl.setup(box, r, cbd, ced)) continue;
     Acc* row = base + (r - r_origin) * stride - c_origin;
     if (extents) extents[r - r_origin].add(rl.cmin, rl.cmax);
-    f.store_shared(rl);
-    static const int all_lanes[4] = {0, 1, 2, 3};
+    f.store(rl);
     if (rl.ie > rl.ib) {
-      if (rl.cmin < rl.ib) {
-        f.store_side(0, rl, rl.valid_down);
-        partial_run(f, row, rl.cmin, rl.ib, 0.0, 0, box.left_edge, box.slots, op);
-      }
+      if (rl.cmin < rl.ib) partial_run(f, row, rl.cmin, rl.ib, 0.0, box.left_edge, box.slots, op);
       op.fill(row + rl.ib, rl.ie - rl.ib, rl.height < 1 ? rl.height : 1.0);
-      if (rl.ie < rl.cmax) {
-        f.store_side(1, rl, rl.valid_up);
-        partial_run(f, row, rl.ie, rl.cmax, rl.height, 1, box.right_edge, box.slots, op);
-      }
+      if (rl.ie < rl.cmax) partial_run(f, row, rl.ie, rl.cmax, rl.height, box.right_edge, box.slots, op);
     } else {
-      f.store_side(0, rl, rl.valid);
-      partial_run(f, row, rl.cmin, rl.cmax, 0.0, 0, all_lanes, 4, op);
+      partial_run(f, row, rl.cmin, rl.cmax, 0.0, both, 2 * box.slots, op);
     }
   }
 }
@@ -283,25 +258,12 @@ namespace avx512 {
 
 PLANVIEW_AVX512_WARNINGS_BEGIN
 
-/// avx2::piece_terms on eight columns.
+/// piece_ramp on eight lanes.
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
-PLANVIEW_ALWAYS_INLINE __m512d piece_terms(__m512d cd, __m512d umin, __m512d umax, __m512d inv, __m512d vert, __m512d h,
-                                           __m512d c0, __m512d c1) {
-  const __m512d one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5);
-  const __m512d right = _mm512_add_pd(cd, one);
-  const __m512d l = _mm512_max_pd(umin, cd), g = _mm512_min_pd(umax, right);
-  const __m512d before = _mm512_mul_pd(_mm512_sub_pd(l, umin), inv);
-  const __m512d within = _mm512_add_pd(_mm512_mul_pd(_mm512_sub_pd(g, l), inv), vert);
-  const __m512d mid = _mm512_mul_pd(_mm512_add_pd(l, g), half);
-  __m512d t = _mm512_mul_pd(h, _mm512_add_pd(before, _mm512_mul_pd(within, _mm512_sub_pd(right, mid))));
-  t = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(cd, c1, _CMP_GE_OQ), t, h);
-  return _mm512_mask_blend_pd(_mm512_cmp_pd_mask(cd, c0, _CMP_LT_OQ), t, _mm512_setzero_pd());
-}
-
-/// a[i] in the low four lanes, b[j] in the high four.
-PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
-PLANVIEW_ALWAYS_INLINE __m512d halves(const double* a, int i, const double* b, int j) {
-  return _mm512_mask_mov_pd(_mm512_set1_pd(a[i]), 0xF0, _mm512_set1_pd(b[j]));
+PLANVIEW_ALWAYS_INLINE __m512d piece_ramp8(__m512d x, __m512d umin, __m512d w, __m512d h, __m512d kh) {
+  const __m512d m = _mm512_max_pd(_mm512_sub_pd(x, umin), _mm512_setzero_pd());  // d > 0 ? d : 0
+  const __m512d t = _mm512_min_pd(m, w);                                         // m < w ? m : w
+  return _mm512_add_pd(_mm512_mul_pd(h, _mm512_sub_pd(m, t)), _mm512_mul_pd(_mm512_mul_pd(t, kh), t));
 }
 
 /// op(dst[i], v[i]) for the lanes i of mask k (CombineSum or CombineMax, float or
@@ -362,14 +324,23 @@ PLANVIEW_ALWAYS_INLINE void fill8(Acc* dst, std::int64_t n, double a, Op op) {
 }
 
 /// Eight consecutive rows of a box, set up together (lanes = rows): the pieces of
-/// each edge k (CoverageRowLanes::setup's operations, lane by lane) and each row's
-/// column ranges. The horizontal reductions of the one-row setup become vertical
-/// min / max / sums over the four edges, in the same order.
+/// each edge k (draw_coverage_rows' clipping and set_piece_ramp, lane by lane) and
+/// each row's column ranges. The per-row minima, maxima and sums over the pieces
+/// become vertical ones over the four edges, in the same order. No branch depends
+/// on the rows.
 struct CoverageRowBlock {
-  // Per edge k and row i: piece fields (a missing piece: h = +0, c0 = c1 = +inf).
-  alignas(64) double h[4][8], umin[4][8], umax[4][8], inv_w[4][8], vertical[4][8], c0[4][8], c1[4][8];
+  // Per edge k and row i: the piece's ramp; a missing piece (and edge 4, none) has
+  // umin = +inf and w = h = kh = +0, whose ramp is +0 everywhere.
+  alignas(64) double umin[5][8], w[5][8], h[5][8], kh[5][8];
   alignas(64) double cmin[8], cmax[8], ib[8], ie[8], height[8];
   unsigned draw = 0;  // bit i: row i draws something
+
+  PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2") PLANVIEW_ALWAYS_INLINE CoverageRowBlock() {
+    _mm512_store_pd(umin[4], _mm512_set1_pd(HUGE_VAL));
+    _mm512_store_pd(w[4], _mm512_setzero_pd());
+    _mm512_store_pd(h[4], _mm512_setzero_pd());
+    _mm512_store_pd(kh[4], _mm512_setzero_pd());
+  }
 
   PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
   PLANVIEW_ALWAYS_INLINE void setup(const double* vk, const double* uk, const double* slope, const double* v_lo,
@@ -377,17 +348,18 @@ struct CoverageRowBlock {
                                     int sloped, std::int64_t r0, int rows, double cbd, double ced) {
     const __m512d one = _mm512_set1_pd(1.0), inf = _mm512_set1_pd(HUGE_VAL), ninf = _mm512_set1_pd(-HUGE_VAL);
     const __m512d cb = _mm512_set1_pd(cbd), ce = _mm512_set1_pd(ced), zero = _mm512_setzero_pd();
-    const __m512d min_width = _mm512_set1_pd(coverage_min_width);
+    const __m512d min_width = _mm512_set1_pd(coverage_min_width), half = _mm512_set1_pd(0.5);
     const __m512d top = _mm512_add_pd(_mm512_set1_pd(double(r0)), _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0));
     const __m512d bottom = _mm512_add_pd(top, one);
-    const __mmask8 in_block = __mmask8((1u << rows) - 1);
+    const __mmask8 in_block = __mmask8(_bzhi_u32(0xFF, unsigned(rows)));
     __m512d lane_c0 = inf, lane_c1 = ninf, down_c1 = ninf, up_c0 = inf, hsum = zero;
     __mmask8 any = 0;
     for (int k = 0; k < 4; ++k) {
-      const bool is_down = (down >> k) & 1;
+      // All lanes or none, as masks: which kind of edge k is.
+      const __mmask8 is_down = __mmask8(-((down >> k) & 1)), is_sloped = __mmask8(-((sloped >> k) & 1));
       const __m512d lo = _mm512_max_pd(_mm512_set1_pd(v_lo[k]), top);
       const __m512d hi = _mm512_min_pd(_mm512_set1_pd(v_hi[k]), bottom);
-      const __mmask8 valid = ((sloped >> k) & 1) ? _mm512_cmp_pd_mask(hi, lo, _CMP_GT_OQ) & in_block : __mmask8(0);
+      const __mmask8 valid = _mm512_cmp_pd_mask(hi, lo, _CMP_GT_OQ) & in_block & is_sloped;
       any |= valid;
       const __m512d vkk = _mm512_set1_pd(vk[k]), ukk = _mm512_set1_pd(uk[k]), sk = _mm512_set1_pd(slope[k]);
       const __m512d u_lo = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(lo, _mm512_set1_pd(v_lo[k]), _CMP_EQ_OQ),
@@ -396,30 +368,24 @@ struct CoverageRowBlock {
       const __m512d u_hi = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(hi, _mm512_set1_pd(v_hi[k]), _CMP_EQ_OQ),
                                                 _mm512_add_pd(ukk, _mm512_mul_pd(_mm512_sub_pd(hi, vkk), sk)),
                                                 _mm512_set1_pd(u_at_hi[k]));
-      const __m512d hk = _mm512_maskz_mov_pd(valid, is_down ? _mm512_sub_pd(hi, lo) : _mm512_sub_pd(lo, hi));
+      const __m512d hk =
+          _mm512_maskz_mov_pd(valid, _mm512_mask_blend_pd(is_down, _mm512_sub_pd(lo, hi), _mm512_sub_pd(hi, lo)));
       const __m512d mn = _mm512_min_pd(u_lo, u_hi), mx = _mm512_max_pd(u_hi, u_lo);
       const __m512d lo_u = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(mn, cb, _CMP_GT_OQ), cb, _mm512_min_pd(mn, ce));
       const __m512d hi_u = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(mx, cb, _CMP_GT_OQ), cb, _mm512_min_pd(mx, ce));
       const __m512d c0r = _mm512_roundscale_pd(lo_u, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);     // >= 0: floor
       const __m512d c1r = _mm512_roundscale_pd(hi_u, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);  // ceil
-      const __m512d w = _mm512_sub_pd(mx, mn);
-      const __mmask8 wide = _mm512_cmp_pd_mask(w, min_width, _CMP_GT_OQ);
+      const __m512d wk = _mm512_sub_pd(mx, mn);
+      const __mmask8 ramp = valid & _mm512_cmp_pd_mask(wk, min_width, _CMP_GT_OQ);
+      _mm512_store_pd(umin[k], _mm512_mask_mov_pd(inf, valid, mn));
+      _mm512_store_pd(w[k], _mm512_maskz_mov_pd(valid, wk));
       _mm512_store_pd(h[k], hk);
-      _mm512_store_pd(umin[k], mn);
-      _mm512_store_pd(umax[k], mx);
-      _mm512_store_pd(inv_w[k], _mm512_maskz_div_pd(wide, one, w));
-      _mm512_store_pd(vertical[k], _mm512_mask_mov_pd(one, wide, zero));
-      _mm512_store_pd(c0[k], _mm512_mask_mov_pd(inf, valid, c0r));
-      _mm512_store_pd(c1[k], _mm512_mask_mov_pd(inf, valid, c1r));
+      _mm512_store_pd(kh[k], _mm512_maskz_mul_pd(ramp, hk, _mm512_maskz_div_pd(ramp, half, wk)));  // h * (0.5 / w)
       lane_c0 = _mm512_mask_min_pd(lane_c0, valid, lane_c0, c0r);
       lane_c1 = _mm512_mask_max_pd(lane_c1, valid, lane_c1, c1r);
-      if (is_down) {
-        down_c1 = _mm512_mask_max_pd(down_c1, valid, down_c1, c1r);
-        hsum = _mm512_add_pd(hsum, hk);  // (0 + h) for each left piece, in edge order
-      } else {
-        up_c0 = _mm512_mask_min_pd(up_c0, valid, up_c0, c0r);
-        hsum = _mm512_add_pd(hsum, zero);
-      }
+      down_c1 = _mm512_mask_max_pd(down_c1, valid & is_down, down_c1, c1r);
+      up_c0 = _mm512_mask_min_pd(up_c0, valid & ~is_down, up_c0, c0r);
+      hsum = _mm512_mask_add_pd(hsum, is_down, hsum, hk);  // (0 + h) for each left piece, in edge order
     }
     // std::min(ced, x) is x < ced ? x : ced, std::max(cbd, x) is cbd < x ? x : cbd.
     const __m512d vcmin = _mm512_min_pd(lane_c0, ce), vcmax = _mm512_max_pd(lane_c1, cb);
@@ -435,13 +401,152 @@ struct CoverageRowBlock {
   }
 };
 
+/// Transposes the 8 x 8 matrix whose rows are m[0..8): afterwards lane j of m[i] is
+/// what lane i of m[j] was.
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+PLANVIEW_ALWAYS_INLINE void transpose8x8(__m512d (&m)[8]) {
+  const __m512d t0 = _mm512_unpacklo_pd(m[0], m[1]), t1 = _mm512_unpackhi_pd(m[0], m[1]);
+  const __m512d t2 = _mm512_unpacklo_pd(m[2], m[3]), t3 = _mm512_unpackhi_pd(m[2], m[3]);
+  const __m512d t4 = _mm512_unpacklo_pd(m[4], m[5]), t5 = _mm512_unpackhi_pd(m[4], m[5]);
+  const __m512d t6 = _mm512_unpacklo_pd(m[6], m[7]), t7 = _mm512_unpackhi_pd(m[6], m[7]);
+  const __m512d s0 = _mm512_shuffle_f64x2(t0, t2, 0x88), s1 = _mm512_shuffle_f64x2(t1, t3, 0x88);
+  const __m512d s2 = _mm512_shuffle_f64x2(t0, t2, 0xDD), s3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
+  const __m512d s4 = _mm512_shuffle_f64x2(t4, t6, 0x88), s5 = _mm512_shuffle_f64x2(t5, t7, 0x88);
+  const __m512d s6 = _mm512_shuffle_f64x2(t4, t6, 0xDD), s7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
+  m[0] = _mm512_shuffle_f64x2(s0, s4, 0x88);
+  m[4] = _mm512_shuffle_f64x2(s0, s4, 0xDD);
+  m[1] = _mm512_shuffle_f64x2(s1, s5, 0x88);
+  m[5] = _mm512_shuffle_f64x2(s1, s5, 0xDD);
+  m[2] = _mm512_shuffle_f64x2(s2, s6, 0x88);
+  m[6] = _mm512_shuffle_f64x2(s2, s6, 0xDD);
+  m[3] = _mm512_shuffle_f64x2(s3, s7, 0x88);
+  m[7] = _mm512_shuffle_f64x2(s3, s7, 0xDD);
+}
+
+/// Eight steps of eight lanes of doubles in [0, 1] to bytes round(255 x) (as x * 255
+/// + 0.5, truncated), transposed: byte 8 i + j of the result is lane i of step j.
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+PLANVIEW_ALWAYS_INLINE __m512i transposed_bytes(const __m512d (&m)[8]) {
+  const __m512d scale = _mm512_set1_pd(255.0), half = _mm512_set1_pd(0.5);
+  __m128i pairs[4];
+  for (int p = 0; p < 4; ++p) {
+    const __m256i a = _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(m[2 * p], scale), half));
+    const __m256i b = _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(m[2 * p + 1], scale), half));
+    pairs[p] = _mm512_cvtepi32_epi8(_mm512_inserti64x4(_mm512_castsi256_si512(a), b, 1));  // in [0, 255]
+  }
+  __m512i s = _mm512_castsi128_si512(pairs[0]);
+  s = _mm512_inserti32x4(s, pairs[1], 1);
+  s = _mm512_inserti32x4(s, pairs[2], 2);
+  s = _mm512_inserti32x4(s, pairs[3], 3);  // byte 8 j + i: step j, lane i
+  // Swap the index's bit groups (i0 i1 i2) and (j0 j1 j2): within each 16-byte
+  // lane, byte q takes byte (q3 | q1 << 1 | q2 << 2 | q0 << 3), which puts j0 in
+  // bit 0; then word x takes word (x3 | x4 << 1 | x2 << 2 | x0 << 3 | x1 << 4).
+  const __m512i in_lanes = _mm512_set4_epi32(0x0F070D05, 0x0B030901, 0x0E060C04, 0x0A020800);
+  const __m512i words = _mm512_set_epi16(31, 23, 15, 7, 27, 19, 11, 3, 30, 22, 14, 6, 26, 18, 10, 2, 29, 21, 13, 5, 25,
+                                         17, 9, 1, 28, 20, 12, 4, 24, 16, 8, 0);
+  return _mm512_permutexvar_epi16(words, _mm512_shuffle_epi8(s, in_lanes));
+}
+
+/// One run of partial columns in each row of a block (lanes = rows): row i's run
+/// starts at column start[i] and has len[i] columns, each base[i] + (A(c + 1) -
+/// A(c)), A summing the ramps of the edges first[0, n) (all lanes), then of the
+/// edges second[0, n) (the lanes of `second_lanes`); edge 4 is none.
+struct CoverageRun {
+  alignas(32) std::int32_t start[8], len[8];  // columns < 2^31
+  __m512d start_d, base;
+  int first[4], second[4];
+  int n = 2;
+  __mmask8 second_lanes = 0;
+  bool with_base = false;  // false: base is +0, which adds nothing to a value that is drawn (> 0)
+  std::int32_t longest = 0;
+
+  /// Sets start and len from their lanes (len 0 outside `lanes`), and longest.
+  PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+  PLANVIEW_ALWAYS_INLINE void set_columns(__m512d from, __m512d to, __mmask8 lanes) {
+    start_d = from;
+    const __m512d n_cols = _mm512_maskz_sub_pd(lanes, to, from);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(start), _mm512_cvttpd_epi32(from));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(len), _mm512_cvttpd_epi32(n_cols));
+    longest = std::int32_t(_mm512_reduce_max_pd(n_cols));
+  }
+};
+
+/// A(start + j) of run `run` in every lane (functions, not lambdas: clang does not
+/// give lambdas their enclosing function's target).
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+PLANVIEW_ALWAYS_INLINE __m512d run_area(const CoverageRowBlock& blk, const CoverageRun& run, std::int32_t j) {
+  const __m512d x = _mm512_add_pd(run.start_d, _mm512_set1_pd(double(j)));
+  __m512d a = _mm512_setzero_pd();
+  for (int s = 0; s < run.n; ++s) {
+    const int k = run.first[s];
+    a = _mm512_add_pd(a, piece_ramp8(x, _mm512_load_pd(blk.umin[k]), _mm512_load_pd(blk.w[k]), _mm512_load_pd(blk.h[k]),
+                                     _mm512_load_pd(blk.kh[k])));
+  }
+  if (run.second_lanes)
+    for (int s = 0; s < run.n; ++s) {
+      const int k = run.second[s];
+      a = _mm512_mask_add_pd(a, run.second_lanes, a,
+                             piece_ramp8(x, _mm512_load_pd(blk.umin[k]), _mm512_load_pd(blk.w[k]),
+                                         _mm512_load_pd(blk.h[k]), _mm512_load_pd(blk.kh[k])));
+    }
+  return a;
+}
+
+/// The value min(1, base + (A(c + 1) - A(c))) of column c = start + j in every lane,
+/// given before = A(c); leaves A(c + 1) in before.
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+PLANVIEW_ALWAYS_INLINE __m512d run_value(const CoverageRowBlock& blk, const CoverageRun& run, std::int32_t j,
+                                         __m512d& before) {
+  const __m512d after = run_area(blk, run, j + 1);
+  const __m512d d = _mm512_sub_pd(after, before);
+  before = after;
+  return _mm512_min_pd(run.with_base ? _mm512_add_pd(run.base, d) : d, _mm512_set1_pd(1.0));  // a < 1 ? a : 1
+}
+
+/// Run `run` of every row of block blk, eight columns of each row per step (four
+/// when no row's run is longer): the ramps are evaluated with the rows in the lanes
+/// (piece_ramp8, in ScalarCoverageKernels::partial's order), the values of the
+/// columns are transposed to columns in the lanes, and each row's columns are
+/// written with one masked operation: StoreU8 stores all of them (a value <= 0
+/// rounds to the zero already there), the others combine where the value is > 0.
+template <typename Acc, typename Op>
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+PLANVIEW_ALWAYS_INLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& run, Acc* const* rows, Op op) {
+  const __m512d zero = _mm512_setzero_pd();
+  __m512d before = run_area(blk, run, 0);
+  for (std::int32_t j0 = 0; j0 < run.longest; j0 += 8) {
+    __m512d m[8];
+    for (int j = 0; j < 4; ++j) m[j] = run_value(blk, run, j0 + j, before);
+    if (run.longest - j0 <= 4)
+      m[4] = m[5] = m[6] = m[7] = zero;
+    else
+      for (int j = 4; j < 8; ++j) m[j] = run_value(blk, run, j0 + j, before);
+    if constexpr (std::is_same<Op, StoreU8>::value) {
+      alignas(64) std::uint8_t bytes[64];
+      _mm512_store_si512(bytes, transposed_bytes(m));
+      for (int i = 0; i < 8; ++i) {
+        const std::int32_t left = std::min(std::max(run.len[i] - j0, 0), 8);
+        _mm512_mask_storeu_epi8(
+            rows[i] + run.start[i] + j0, __mmask64(_bzhi_u32(0xFF, unsigned(left))),
+            _mm512_castsi128_si512(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(bytes + 8 * i))));
+      }
+    } else {
+      transpose8x8(m);
+      for (int i = 0; i < 8; ++i) {
+        const std::int32_t left = std::min(std::max(run.len[i] - j0, 0), 8);
+        const __mmask8 cols = __mmask8(_bzhi_u32(0xFF, unsigned(left)));
+        combine8(rows[i] + run.start[i] + j0, m[i], __mmask8(cols & _mm512_cmp_pd_mask(m[i], zero, _CMP_GT_OQ)), op);
+      }
+    }
+  }
+}
+
 /// avx2::draw_coverage_rows eight rows at a time: each block of rows is set up at
-/// once (CoverageRowBlock), then each row's left run of partial columns goes in the
-/// low four lanes and its right run in the high four (the left pieces' slots against
-/// the right pieces' slots), or eight columns of one run when the left and the right
-/// pieces share columns; masked loads and stores write exactly the run's columns, so
-/// no branch depends on a column's value. Same operations per lane as the scalar
-/// kernels, so the same bits.
+/// once (CoverageRowBlock) and its partial columns are evaluated with the rows in
+/// the lanes (draw_run): the left runs (in rows without full columns, the run of all
+/// pieces), then the right runs. Masked stores write exactly the runs' columns, and
+/// few branches depend on the rows. Same operations per lane as the scalar kernels,
+/// so the same bits.
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
@@ -463,74 +568,64 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   _mm256_store_pd(u_at_hi, box.u_at_hi);
   const int down = _mm256_movemask_pd(box.down), sloped = _mm256_movemask_pd(box.sloped);
   const double cbd = double(c_begin), ced = double(c_end);
-  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
-  const __m512d steps = _mm512_set_pd(3.0, 2.0, 1.0, 0.0, 3.0, 2.0, 1.0, 0.0);
-  const __m512d steps8 = _mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0);
-  // A missing piece for the slots of a side with fewer than two edges.
-  alignas(64) static const double none_h[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  alignas(64) static const double none_c[8] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL,
-                                               HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL};
   CoverageRowBlock blk;
-  const int slots = box.slots;
-  const int* left_edge = box.left_edge;
-  const int* right_edge = box.right_edge;
-  auto field = [&](const double(*f)[8], int edge, const double* none) { return edge >= 0 ? f[edge] : none; };
+  // The slots of each side's edges (CoverageBoxLanes), a missing one as edge 4.
+  CoverageRun left, right;
+  left.n = right.n = box.slots;
+  for (int s = 0; s < box.slots; ++s) {
+    left.first[s] = right.first[s] = box.right_edge[s] >= 0 ? box.right_edge[s] : 4;
+    left.first[s] = box.left_edge[s] >= 0 ? box.left_edge[s] : 4;
+    left.second[s] = right.first[s];
+  }
+  right.with_base = true;
+  left.base = _mm512_setzero_pd();
+  Acc* rows[8];
+  alignas(64) std::uint8_t fill_byte[64];
   for (std::int64_t r0 = r_begin; r0 < r_end; r0 += 8) {
-    const int rows = int(std::min<std::int64_t>(8, r_end - r0));
-    blk.setup(vk, uk, slope, v_lo, v_hi, u_at_lo, u_at_hi, down, sloped, r0, rows, cbd, ced);
-    for (unsigned todo = blk.draw; todo; todo &= todo - 1) {
-      const int i = __builtin_ctz(todo);
-      const std::int64_t r = r0 + i;
-      const std::int64_t cmin = std::int64_t(blk.cmin[i]), cmax = std::int64_t(blk.cmax[i]);
-      const std::int64_t ib = std::int64_t(blk.ib[i]), ie = std::int64_t(blk.ie[i]);
-      const double height = blk.height[i];
-      Acc* row = base + (r - r_origin) * stride - c_origin;
-      if (extents) extents[r - r_origin].add(cmin, cmax);
-      if (ie > ib) {
-        fill8(row + ib, ie - ib, height < 1 ? height : 1.0, op);
-        const std::int64_t nl = ib - cmin, nr = cmax - ie;
-        const __m512d a0 = _mm512_mask_mov_pd(zero, 0xF0, _mm512_set1_pd(height));
-        const __m512d end = _mm512_mask_mov_pd(_mm512_set1_pd(double(ib)), 0xF0, _mm512_set1_pd(double(cmax)));
-        // Four columns of each run per step: one step for runs of up to four columns.
-        std::int64_t j = 0;
-        do {
-          const __m512d cd = _mm512_add_pd(
-              _mm512_mask_mov_pd(_mm512_set1_pd(double(cmin + j)), 0xF0, _mm512_set1_pd(double(ie + j))), steps);
-          __m512d a = a0;
-          for (int s = 0; s < slots; ++s) {
-            const int kl = left_edge[s], kr = right_edge[s];
-            const int el = kl >= 0 ? kl : 0, er = kr >= 0 ? kr : 0;  // any edge's geometry; h masks a missing piece
-            a = _mm512_add_pd(
-                a, piece_terms(cd, halves(blk.umin[el], i, blk.umin[er], i), halves(blk.umax[el], i, blk.umax[er], i),
-                               halves(blk.inv_w[el], i, blk.inv_w[er], i),
-                               halves(blk.vertical[el], i, blk.vertical[er], i),
-                               halves(field(blk.h, kl, none_h), i, field(blk.h, kr, none_h), i),
-                               halves(field(blk.c0, kl, none_c), i, field(blk.c0, kr, none_c), i),
-                               halves(field(blk.c1, kl, none_c), i, field(blk.c1, kr, none_c), i)));
-          }
-          const __mmask8 k = _mm512_cmp_pd_mask(a, zero, _CMP_GT_OQ) & _mm512_cmp_pd_mask(cd, end, _CMP_LT_OQ);
-          const __m512d v = _mm512_min_pd(a, one);  // a < 1 ? a : 1
-          combine8(row + cmin + j, v, __mmask8(k & 0x0F), op);
-          combine8(row + ie + j - 4, v, __mmask8(k & 0xF0), op);  // lanes 4..7 at columns ie + j + 0..3
-          j += 4;
-        } while (j < nl || j < nr);
-      } else {
-        const __m512d end = _mm512_set1_pd(double(cmax));
-        std::int64_t c = cmin;
-        do {
-          const __m512d cd = _mm512_add_pd(_mm512_set1_pd(double(c)), steps8);
-          __m512d a = zero;
-          for (int e = 0; e < 4; ++e)
-            a = _mm512_add_pd(a, piece_terms(cd, _mm512_set1_pd(blk.umin[e][i]), _mm512_set1_pd(blk.umax[e][i]),
-                                             _mm512_set1_pd(blk.inv_w[e][i]), _mm512_set1_pd(blk.vertical[e][i]),
-                                             _mm512_set1_pd(blk.h[e][i]), _mm512_set1_pd(blk.c0[e][i]),
-                                             _mm512_set1_pd(blk.c1[e][i])));
-          const __mmask8 k = _mm512_cmp_pd_mask(a, zero, _CMP_GT_OQ) & _mm512_cmp_pd_mask(cd, end, _CMP_LT_OQ);
-          combine8(row + c, _mm512_min_pd(a, one), k, op);
-          c += 8;
-        } while (c < cmax);
+    const int n_rows = int(std::min<std::int64_t>(8, r_end - r0));
+    blk.setup(vk, uk, slope, v_lo, v_hi, u_at_lo, u_at_hi, down, sloped, r0, n_rows, cbd, ced);
+    if (!blk.draw) continue;
+    const __mmask8 draw = __mmask8(blk.draw);
+    const __m512d cmin = _mm512_load_pd(blk.cmin), cmax = _mm512_load_pd(blk.cmax);
+    const __m512d ib = _mm512_load_pd(blk.ib), ie = _mm512_load_pd(blk.ie);
+    // Rows with full columns [ib, ie): a left run [cmin, ib) of the left pieces and a
+    // right run [ie, cmax) of the row's height plus the right pieces. Rows without:
+    // one run [cmin, cmax) of the left, then the right pieces.
+    const __mmask8 full = draw & _mm512_cmp_pd_mask(ie, ib, _CMP_GT_OQ);
+    left.set_columns(cmin, _mm512_mask_mov_pd(cmax, full, ib), draw);
+    left.second_lanes = __mmask8(draw & ~full);
+    right.set_columns(ie, cmax, full);
+    right.base = _mm512_load_pd(blk.height);
+    // Rows past the block's end point at its last row and draw nothing.
+    for (int i = 0; i < 8; ++i) rows[i] = base + (r0 + std::min(i, n_rows - 1) - r_origin) * stride - c_origin;
+    if constexpr (std::is_same<Op, StoreU8>::value) {
+      // The full columns, up to 64 per row at once (a length <= 0 writes nothing).
+      const __m512d h1 = _mm512_min_pd(_mm512_load_pd(blk.height), _mm512_set1_pd(1.0));
+      const __m256i hb =
+          _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(h1, _mm512_set1_pd(255.0)), _mm512_set1_pd(0.5)));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(fill_byte), _mm512_cvtepi32_epi8(_mm512_castsi256_si512(hb)));
+      alignas(32) std::int32_t fb[8], fn[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(fb), _mm512_cvttpd_epi32(ib));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(fn), _mm512_maskz_cvttpd_epi32(full, _mm512_sub_pd(ie, ib)));
+      bool longer = false;
+      for (int i = 0; i < 8; ++i) {
+        const std::int32_t n = std::min(fn[i], 64);
+        longer |= fn[i] > 64;
+        _mm512_mask_storeu_epi8(rows[i] + fb[i], _bzhi_u64(~0ull, unsigned(n)), _mm512_set1_epi8(char(fill_byte[i])));
+      }
+      if (longer)
+        for (int i = 0; i < 8; ++i)
+          if (fn[i] > 64) fill8(rows[i] + fb[i] + 64, fn[i] - 64, blk.height[i] < 1 ? blk.height[i] : 1.0, op);
+    } else {
+      for (unsigned todo = blk.draw; todo; todo &= todo - 1) {
+        const int i = __builtin_ctz(todo);
+        if (extents) extents[r0 + i - r_origin].add(std::int64_t(blk.cmin[i]), std::int64_t(blk.cmax[i]));
+        const std::int64_t fb = std::int64_t(blk.ib[i]), fe = std::int64_t(blk.ie[i]);
+        if (fe > fb) fill8(rows[i] + fb, fe - fb, blk.height[i] < 1 ? blk.height[i] : 1.0, op);
       }
     }
+    draw_run(blk, left, rows, op);
+    if (right.longest > 0) draw_run(blk, right, rows, op);
   }
 }
 
