@@ -165,3 +165,47 @@ TEST_CASE("render_coverage uint8: boxes beyond the first 128 and isolated boxes 
     }
   }
 }
+
+TEST_CASE(
+    "render_coverage uint8 on the paper grid: overlapping boxes, in small and large groups, match the scalar "
+    "kernels",
+    "[coverage][simd]") {
+  // Kernels that write uint8 directly accumulate only the rows where boxes of a class
+  // may share pixels: a group of such boxes in one region of the accumulator when it
+  // fits (rows <= 64, pixels <= 4096), else by tiles. Scenes with both: crowds of
+  // vehicles, pairs of long overlapping boxes (> 64 rows), boxes over the grid's edges.
+  BackendGuard guard;
+  const planview::PlanGridd grid;  // 512 x 512 px over 64 m x 64 m
+  std::mt19937_64 rng(2027);
+  std::uniform_real_distribution<double> ux(grid.x0, grid.x1), uy(grid.y0, grid.y1), yaw(0, 6.283185307179586);
+  for (int scene = 0; scene < 24; ++scene) {
+    std::vector<double> flat;
+    std::vector<std::int32_t> classes;
+    for (int i = 0; i < 90; ++i) {
+      flat.insert(flat.end(), {ux(rng), uy(rng), yaw(rng), 4.5, 1.9});
+      classes.push_back(std::int32_t(i % 2));
+    }
+    for (int c = 0; c < 2; ++c) {  // two long boxes crossing at one centre per class: > 64 rows
+      const double x = ux(rng) * 0.8, y = 0.5 * (grid.y0 + grid.y1) + (uy(rng) - grid.y0) * 0.2;
+      const double a = 0.25 * yaw(rng);
+      for (double turn : {0.0, 0.6}) {
+        flat.insert(flat.end(), {x, y, a + turn, 12.0, 1.0});
+        classes.push_back(c);
+      }
+    }
+    flat.insert(flat.end(), {grid.x0, 30.0, 0.5, 6.0, 3.0});  // over the left edge
+    classes.push_back(0);
+    const std::size_t n = classes.size(), size = static_cast<std::size_t>(2 * grid.num_pixels());
+    const auto combine = scene % 2 ? planview::CoverageCombine::max : planview::CoverageCombine::sum;
+    planview::set_simd_backend(planview::SimdBackend::scalar);
+    std::vector<std::uint8_t> expected(size, 7);
+    planview::render_coverage(flat.data(), classes.data(), n, grid, 2, expected.data(), combine);
+    for (planview::SimdBackend b : planview::supported_simd_backends()) {
+      planview::set_simd_backend(b);
+      std::vector<std::uint8_t> got(size, 9);
+      planview::render_coverage(flat.data(), classes.data(), n, grid, 2, got.data(), combine);
+      INFO("scene " << scene << " backend " << planview::simd_backend_name(b));
+      CHECK(same_bytes(got, expected));
+    }
+  }
+}

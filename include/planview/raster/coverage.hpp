@@ -151,17 +151,48 @@ struct CoverageSharedRows {
   }
 };
 
-/// For the head boxes of keys [p, q), shared[slot] (slot = keys[k] & 255): the hull of the rows in which
-/// the box's pixel rectangle (rows [row_begin, row_end), columns [floor(umin),
-/// ceil(umax))) meets another's. Outside them no other box of the class reaches
-/// the box's pixels.
-inline void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_t q, CoverageSharedRows* shared) {
+/// Whether quads a and b may write a common pixel of row r: their u extents within
+/// the row strip (over their edges clipped to it), widened by a column on each side
+/// so that the kernels' rounding stays inside.
+inline bool rows_meet(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r) {
+  double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+  const double top = double(r), bottom = top + 1;
+  const CoverageQuad* quads[2] = {&a, &b};
+  for (int i = 0; i < 2; ++i) {
+    const CoverageQuad& q = *quads[i];
+    for (int k = 0; k < 4; ++k) {
+      const int n = (k + 1) & 3;
+      const double v0 = std::min(q.v[k], q.v[n]), v1 = std::max(q.v[k], q.v[n]);
+      const double from = std::max(v0, top), to = std::min(v1, bottom);
+      if (!(from <= to)) continue;
+      const double u_from = q.u[k] + (from - q.v[k]) * q.slope[k], u_to = q.u[k] + (to - q.v[k]) * q.slope[k];
+      lo[i] = std::min(lo[i], std::min(u_from, u_to));
+      hi[i] = std::max(hi[i], std::max(u_from, u_to));
+    }
+  }
+  return std::floor(lo[0]) - 1 < std::ceil(hi[1]) + 1 && std::floor(lo[1]) - 1 < std::ceil(hi[0]) + 1;
+}
+
+/// For the head boxes of keys [p, q), shared[slot] (slot = keys[k] & 255): the hull
+/// of the rows in which the box may write a pixel that another box of the class
+/// writes too (rows_meet, for the boxes whose pixel rectangles, rows [row_begin,
+/// row_end) and columns [floor(umin), ceil(umax)) widened by one, meet). Outside
+/// them no other box of the class reaches the box's pixels. cluster[slot] links
+/// the boxes that share rows into trees (cluster_root: one root per group).
+inline std::size_t cluster_root(std::uint8_t* cluster, std::size_t i) {
+  while (cluster[i] != i) i = cluster[i] = cluster[cluster[i]];
+  return i;
+}
+
+inline void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_t q, CoverageSharedRows* shared,
+                             std::uint8_t* cluster) {
   double col0[coverage_chunk], col1[coverage_chunk];  // by slot, as shared
   for (std::size_t a = p; a < q; ++a) {
     const std::size_t i = head.keys[a] & 255;
     shared[i] = CoverageSharedRows{};
-    col0[i] = std::floor(head.quads[i].umin);
-    col1[i] = std::ceil(head.quads[i].umax);
+    cluster[i] = std::uint8_t(i);
+    col0[i] = std::floor(head.quads[i].umin) - 1;
+    col1[i] = std::ceil(head.quads[i].umax) + 1;
   }
   for (std::size_t a = p; a < q; ++a) {
     const std::size_t i = head.keys[a] & 255;
@@ -171,9 +202,13 @@ inline void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_
       const std::size_t j = head.keys[b] & 255;
       if (!(col0[j] < col1[i] && col0[i] < col1[j])) continue;
       const CoverageQuad& qb = head.quads[j];
-      const std::int64_t r0 = qb.row_begin, r1 = std::min(qa.row_end, qb.row_end);
+      std::int64_t r0 = qb.row_begin, r1 = std::min(qa.row_end, qb.row_end);
+      while (r0 < r1 && !rows_meet(qa, qb, r0)) ++r0;
+      while (r1 > r0 && !rows_meet(qa, qb, r1 - 1)) --r1;
+      if (r0 >= r1) continue;
       shared[i].add(r0, r1);
       shared[j].add(r0, r1);
+      cluster[cluster_root(cluster, i)] = std::uint8_t(cluster_root(cluster, j));
     }
   }
 }
@@ -187,7 +222,7 @@ void store_coverage_tile(std::uint8_t* channel, std::int64_t width, double* acc,
     std::uint8_t* dst = channel + r * width;
     const CoverageRowExtents& e = extents[r - t0];
     double* src = acc + (r - t0) * w - c0;
-    // The intervals are disjoint: store each, re-zeroing acc on the way.
+    // Each interval stores where acc > 0 and re-zeroes it, so overlaps store once.
     for (int k = 0; k < e.n; ++k) Kernels::store_u8(dst, src, e.lo[k], e.hi[k]);
   }
 }
@@ -205,13 +240,13 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
   const CoverageGrid g(grid);
   const std::int64_t plane = grid.num_pixels(), width = grid.width, height = grid.height;
   const CoverageHead head(boxes_n5, classes, order, n, g);
-  const std::int64_t tile_w = width < coverage_tile_pixels ? width : coverage_tile_pixels;
-  const std::int64_t tile_h = std::min(coverage_tile_pixels / tile_w, coverage_tile_rows);
   // acc is all zero between tiles: each tile re-zeroes exactly what it drew.
   double acc[coverage_tile_pixels];
   for (double& v : acc) v = 0;
   CoverageRowExtents extents[coverage_tile_rows];
   CoverageSharedRows shared[coverage_chunk];
+  std::uint8_t cluster[coverage_chunk];
+  bool tiled[coverage_chunk];
   std::size_t p = 0;
   for (int c = 0; c < num_classes; ++c) {
     std::uint8_t* channel = out + plane * c;
@@ -225,11 +260,46 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
     }
     // Boxes beyond the head are not compared: with any, every box of the class accumulates.
     const bool direct = Kernels::direct_u8 && !tail;
+    bool any_tiled = !direct;  // do tiles accumulate anything?
     if (direct) {
       zero_output(channel, plane);
-      mark_shared_rows(head, p, q, shared);
+      mark_shared_rows(head, p, q, shared, cluster);
+      // Each group of boxes that share rows accumulates in one region of acc when its
+      // shared rows and columns fit (one draw per box); else its boxes go by tiles.
+      for (std::size_t a = p; a < q; ++a) tiled[head.keys[a] & 255] = false;
+      for (std::size_t a = p; a < q; ++a) {
+        const std::size_t i = head.keys[a] & 255;
+        if (shared[i].end <= shared[i].begin || cluster_root(cluster, i) != i) continue;
+        std::int64_t r0 = height, r1 = 0, c0 = width, c1 = 0;
+        for (std::size_t b = p; b < q; ++b) {
+          const std::size_t j = head.keys[b] & 255;
+          if (shared[j].end <= shared[j].begin || cluster_root(cluster, j) != i) continue;
+          r0 = std::min(r0, shared[j].begin);
+          r1 = std::max(r1, shared[j].end);
+          // The box's columns widened by one, as in mark_shared_rows, within the grid.
+          c0 = std::min(c0, std::int64_t(std::floor(std::max(head.quads[j].umin - 1, 0.0))));
+          c1 = std::max(c1, std::int64_t(std::ceil(std::min(head.quads[j].umax + 1, double(width)))));
+        }
+        const std::int64_t w = c1 - c0;
+        if (r1 - r0 > coverage_tile_rows || w <= 0 || (r1 - r0) * w > coverage_tile_pixels) {
+          for (std::size_t b = p; b < q; ++b) {
+            const std::size_t j = head.keys[b] & 255;
+            if (shared[j].end > shared[j].begin && cluster_root(cluster, j) == i) tiled[j] = any_tiled = true;
+          }
+          continue;
+        }
+        for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].n = 0;
+        for (std::size_t b = p; b < q; ++b) {
+          const std::size_t j = head.keys[b] & 255;
+          if (shared[j].end > shared[j].begin && cluster_root(cluster, j) == i)
+            Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c1, acc, w, r0, c0, op, extents);
+        }
+        store_coverage_tile<Kernels>(channel, width, acc, w, r0, r1, c0, extents);
+      }
     }
-    for (std::int64_t c0 = 0; c0 < width; c0 += tile_w) {
+    const std::int64_t tile_w = width < coverage_tile_pixels ? width : coverage_tile_pixels;
+    const std::int64_t tile_h = std::min(coverage_tile_pixels / tile_w, coverage_tile_rows);
+    for (std::int64_t c0 = 0; c0 < width && any_tiled; c0 += tile_w) {
       const std::int64_t c1 = c0 + tile_w < width ? c0 + tile_w : width;
       const std::int64_t w = c1 - c0;
       CoverageSweep sweep(head, p, q);
@@ -240,10 +310,12 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
         sweep.tile(t0, t1, [&](const CoverageQuad& quad) {
           std::int64_t r0 = t0, r1 = t1;
           if (direct) {
-            const CoverageSharedRows& s = shared[static_cast<std::size_t>(&quad - head.quads)];
+            const std::size_t i = static_cast<std::size_t>(&quad - head.quads);
+            if (!tiled[i]) return;
+            const CoverageSharedRows& s = shared[i];
             r0 = std::max(r0, s.begin);
             r1 = std::min(r1, s.end);
-            if (r0 >= r1) return;
+            if (r0 >= r1 || !(quad.umax > double(c0) && quad.umin < double(c1))) return;
           }
           Kernels::draw_rows(quad, r0, r1, c0, c1, acc, w, t0, c0, op, extents);
           drew = true;

@@ -45,6 +45,7 @@ struct CoverageGrid {
   double x0, x1, y0, y1;
   double sx, sy;         // pixel size in metres
   double rows, columns;  // H and W as double
+  double disc;           // radius of the grid's circumscribed disc, a little widened
   std::int64_t height, width;
 
   template <typename T>
@@ -57,6 +58,7 @@ struct CoverageGrid {
         sy((double(g.y1) - double(g.y0)) / double(g.height)),
         rows(double(g.height)),
         columns(double(g.width)),
+        disc(0.5 * std::hypot(x1 - x0, y1 - y0) * (1 + 1e-9) + 1e-300),
         height(g.height),
         width(g.width) {}
 };
@@ -65,11 +67,17 @@ struct CoverageGrid {
 struct CoverageQuad {
   double u[4] = {0, 0, 0, 0}, v[4] = {0, 0, 0, 0};  // corners FR, FL, RL, RR
   double slope[4] = {0, 0, 0, 0};                   // du/dv of edge k (corner k to k + 1); 0 for a horizontal one
+  double ramp[4] = {0, 0, 0, 0};  // kh of edge k's pieces: +-1 / (2 |slope|), + on a left edge; 0 if near vertical
   double umin = 0, umax = 0;
   std::int64_t row_begin = 0, row_end = 0;  // row_end <= row_begin: nothing to draw
 
   bool empty() const { return row_end <= row_begin; }
 };
+
+/// Edges with |du/dv| at most this count as vertical (their pieces' ramps have no
+/// quadratic part): a piece's width is |slope| times its height, so the part left
+/// out, below 1e-200 of the pixel, is far below any rounding.
+constexpr double coverage_min_slope = 1e-200;
 
 /// floor(x) for finite 0 <= x < 2^62 without a libm call.
 PLANVIEW_ALWAYS_INLINE std::int64_t floor_nonnegative(double x) { return static_cast<std::int64_t>(x); }
@@ -97,7 +105,7 @@ CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
   double cx = x, cy = y;
   {
     const double gx = 0.5 * (g.x0 + g.x1), gy = 0.5 * (g.y0 + g.y1);
-    const double disc = 0.5 * std::hypot(g.x1 - g.x0, g.y1 - g.y0) * (1 + 1e-9) + 1e-300;
+    const double disc = g.disc;
     const double s_c = cs * (x - gx) + sn * (y - gy), t_c = -sn * (x - gx) + cs * (y - gy);
     if (std::abs(s_c) + hw > disc || std::abs(t_c) + hl > disc) {
       const double s0 = std::max(s_c - hw, -disc), s1 = std::min(s_c + hw, disc);
@@ -132,6 +140,9 @@ CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
     const int n = (k + 1) & 3;
     const double dv = q.v[n] - q.v[k];
     q.slope[k] = dv != 0 ? (q.u[n] - q.u[k]) / dv : 0;
+    // h / (2 w) of every piece of the edge, as w = |slope| |h|.
+    const double steep = std::abs(q.slope[k]);
+    q.ramp[k] = steep > coverage_min_slope ? (dv > 0 ? 0.5 : -0.5) / steep : 0.0;
   }
   q.row_begin = vmin > 0 ? floor_nonnegative(vmin) : 0;
   q.row_end = ceil_nonnegative_d(vmax < g.rows ? vmax : g.rows);
@@ -143,20 +154,9 @@ struct CoveragePiece {
   double h;             // signed height: + for a left (descending) edge, - for a right one
   double umin, umax;    // its column extent in pixel units
   double w;             // umax - umin
-  double kh;            // h / (2 w), or 0 for a vertical piece (w <= coverage_min_width)
+  double kh;            // h / (2 w) = +-1 / (2 |slope|) (CoverageQuad::ramp), or 0 for a vertical edge
   std::int64_t c0, c1;  // its partial columns: before c0 it adds 0, from c1 on its whole height h
 };
-
-/// Pieces narrower than this (pixels) count as vertical: their ramp's quadratic
-/// part, below h * 1e-200, is far below any rounding.
-constexpr double coverage_min_width = 1e-200;
-
-/// Sets the piece's w and kh from its extent and height (the SIMD kernels compute
-/// the same lane by lane).
-PLANVIEW_ALWAYS_INLINE void set_piece_ramp(CoveragePiece& p) {
-  p.w = p.umax - p.umin;
-  p.kh = p.w > coverage_min_width ? p.h * (0.5 / p.w) : 0.0;
-}
 
 /// h * S(x), the piece's share of the area left of u = x (see the file comment):
 /// the SIMD kernels evaluate exactly these operations in this order (max and min
@@ -170,43 +170,21 @@ PLANVIEW_ALWAYS_INLINE double piece_ramp(const CoveragePiece& p, double x) {
   return piece_ramp(x, p.umin, p.w, p.h, p.kh);
 }
 
-/// Up to four disjoint column intervals [lo, hi) of one row that boxes wrote (an
-/// interval that meets others absorbs them; a fifth is merged into the last).
+/// Up to four column intervals [lo, hi) of one row that cover what boxes wrote (a
+/// fifth is merged into the last). They may overlap: the stores write only where
+/// the accumulator is > 0 and re-zero it, so a pixel is stored once.
 struct CoverageRowExtents {
   int n = 0;
   std::int64_t lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0};
 
   void add(std::int64_t a, std::int64_t b) {
-    int into = -1;
-    for (int i = 0; i < n; ++i)
-      if (a <= hi[i] && b >= lo[i]) {
-        into = i;
-        break;
-      }
-    if (into < 0) {
-      if (n < 4) {
-        lo[n] = a;
-        hi[n] = b;
-        ++n;
-        return;
-      }
-      into = 3;
-    }
-    lo[into] = std::min(lo[into], a);
-    hi[into] = std::max(hi[into], b);
-    // The grown interval may now meet others: absorb them, keeping the intervals disjoint.
-    for (int i = 0; i < n;) {
-      if (i != into && lo[into] <= hi[i] && hi[into] >= lo[i]) {
-        lo[into] = std::min(lo[into], lo[i]);
-        hi[into] = std::max(hi[into], hi[i]);
-        --n;
-        lo[i] = lo[n];
-        hi[i] = hi[n];
-        if (into == n) into = i;
-        i = 0;
-      } else {
-        ++i;
-      }
+    if (n < 4) {
+      lo[n] = a;
+      hi[n] = b;
+      ++n;
+    } else {
+      lo[3] = std::min(lo[3], a);
+      hi[3] = std::max(hi[3], b);
     }
   }
 };
@@ -285,10 +263,11 @@ struct ScalarCoverageKernels {
       before = after;
     }
   }
-  /// dst[x] = round(255 * src[x]) for x in [lo, hi), src in [0, 1]; then src[x] = 0.
+  /// dst[x] = round(255 * src[x]) where src[x] > 0, for x in [lo, hi), src in [0, 1];
+  /// then src[x] = 0.
   static void store_u8(std::uint8_t* dst, double* src, std::int64_t lo, std::int64_t hi) {
     for (std::int64_t x = lo; x < hi; ++x) {
-      dst[x] = static_cast<std::uint8_t>(src[x] * 255.0 + 0.5);
+      if (src[x] > 0) dst[x] = static_cast<std::uint8_t>(src[x] * 255.0 + 0.5);
       src[x] = 0;
     }
   }
@@ -335,7 +314,8 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
       piece.h = down ? hi - lo : lo - hi;
       piece.umin = u_lo < u_hi ? u_lo : u_hi;
       piece.umax = u_lo < u_hi ? u_hi : u_lo;
-      set_piece_ramp(piece);
+      piece.w = piece.umax - piece.umin;
+      piece.kh = q.ramp[k];
       // Its partial columns [c0, c1), clamped to [c_begin, c_end]: left of c0 it
       // contributes 0, from c1 on its whole height.
       const double lo_u = piece.umin > cb ? (piece.umin < ce ? piece.umin : ce) : cb;

@@ -84,7 +84,7 @@ PLANVIEW_ALWAYS_INLINE void combine4(Acc* dst, __m256d a, __m256d mask, Op) {
 /// A box's edges in the four lanes (edge k from corner k to corner k + 1 in lane
 /// k), and which lanes hold its left (descending) and right (ascending) edges.
 struct CoverageBoxLanes {
-  __m256d vk, uk, slope, down, sloped, v_lo, v_hi, u_at_lo, u_at_hi;
+  __m256d vk, uk, slope, ramp, down, sloped, v_lo, v_hi, u_at_lo, u_at_hi;
   // Slots: the left and the right edges in edge order, -1 where a side has fewer
   // (a missing piece, which adds +0). A rectangle has at most two of each; when
   // rounding gives a side three, slots = 4 and slot k is edge k if it is of the side.
@@ -95,6 +95,7 @@ struct CoverageBoxLanes {
     vk = _mm256_loadu_pd(q.v);
     uk = _mm256_loadu_pd(q.u);
     slope = _mm256_loadu_pd(q.slope);
+    ramp = _mm256_loadu_pd(q.ramp);
     const __m256d vn = _mm256_permute4x64_pd(vk, 0x39), un = _mm256_permute4x64_pd(uk, 0x39);  // lanes 1, 2, 3, 0
     down = _mm256_cmp_pd(vn, vk, _CMP_GT_OQ);
     sloped = _mm256_cmp_pd(vk, vn, _CMP_NEQ_UQ);  // vk != vn
@@ -155,12 +156,10 @@ struct CoverageRowLanes {
     height = sum_in_order(_mm256_and_pd(h, valid_down));  // (0 + h) for each left piece, in order
     ib = std::min(std::max(full_begin, cmin), cmax);
     ie = std::min(std::max(full_end, ib), cmax);
-    // set_piece_ramp, lane by lane; an edge that misses the row gets the ramp of no
+    // The pieces' ramps, lane by lane; an edge that misses the row gets the ramp of no
     // piece (umin = +inf, w = h = kh = +0), which is +0 everywhere.
-    const __m256d wk = _mm256_sub_pd(umax, umin);
-    const __m256d ramp = _mm256_and_pd(valid, _mm256_cmp_pd(wk, _mm256_set1_pd(coverage_min_width), _CMP_GT_OQ));
-    kh = _mm256_and_pd(_mm256_mul_pd(h, _mm256_div_pd(_mm256_set1_pd(0.5), wk)), ramp);  // h * (0.5 / w)
-    w = _mm256_and_pd(wk, valid);
+    kh = _mm256_and_pd(e.ramp, valid);
+    w = _mm256_and_pd(_mm256_sub_pd(umax, umin), valid);
     umin = _mm256_blendv_pd(inf, umin, valid);
     return true;
   }
@@ -324,7 +323,7 @@ PLANVIEW_ALWAYS_INLINE void fill8(Acc* dst, std::int64_t n, double a, Op op) {
 }
 
 /// Eight consecutive rows of a box, set up together (lanes = rows): the pieces of
-/// each edge k (draw_coverage_rows' clipping and set_piece_ramp, lane by lane) and
+/// each edge k (draw_coverage_rows' clipping and ramp, lane by lane) and
 /// each row's column ranges. The per-row minima, maxima and sums over the pieces
 /// become vertical ones over the four edges, in the same order. No branch depends
 /// on the rows.
@@ -333,7 +332,8 @@ struct CoverageRowBlock {
   // umin = +inf and w = h = kh = +0, whose ramp is +0 everywhere.
   alignas(64) double umin[5][8], w[5][8], h[5][8], kh[5][8];
   alignas(64) double cmin[8], cmax[8], ib[8], ie[8], height[8];
-  unsigned draw = 0;  // bit i: row i draws something
+  unsigned draw = 0;     // bit i: row i draws something
+  unsigned present = 0;  // bit k: edge k meets some row of the block (its fields are +0 elsewhere)
 
   PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2") PLANVIEW_ALWAYS_INLINE CoverageRowBlock() {
     _mm512_store_pd(umin[4], _mm512_set1_pd(HUGE_VAL));
@@ -343,17 +343,18 @@ struct CoverageRowBlock {
   }
 
   PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
-  PLANVIEW_ALWAYS_INLINE void setup(const double* vk, const double* uk, const double* slope, const double* v_lo,
-                                    const double* v_hi, const double* u_at_lo, const double* u_at_hi, int down,
-                                    int sloped, std::int64_t r0, int rows, double cbd, double ced) {
+  PLANVIEW_ALWAYS_INLINE void setup(const double* vk, const double* uk, const double* slope, const double* ramp,
+                                    const double* v_lo, const double* v_hi, const double* u_at_lo,
+                                    const double* u_at_hi, int down, int sloped, std::int64_t r0, int rows, double cbd,
+                                    double ced) {
     const __m512d one = _mm512_set1_pd(1.0), inf = _mm512_set1_pd(HUGE_VAL), ninf = _mm512_set1_pd(-HUGE_VAL);
     const __m512d cb = _mm512_set1_pd(cbd), ce = _mm512_set1_pd(ced), zero = _mm512_setzero_pd();
-    const __m512d min_width = _mm512_set1_pd(coverage_min_width), half = _mm512_set1_pd(0.5);
     const __m512d top = _mm512_add_pd(_mm512_set1_pd(double(r0)), _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0));
     const __m512d bottom = _mm512_add_pd(top, one);
     const __mmask8 in_block = __mmask8(_bzhi_u32(0xFF, unsigned(rows)));
     __m512d lane_c0 = inf, lane_c1 = ninf, down_c1 = ninf, up_c0 = inf, hsum = zero;
     __mmask8 any = 0;
+    present = 0;
     for (int k = 0; k < 4; ++k) {
       // All lanes or none, as masks: which kind of edge k is.
       const __mmask8 is_down = __mmask8(-((down >> k) & 1)), is_sloped = __mmask8(-((sloped >> k) & 1));
@@ -361,6 +362,7 @@ struct CoverageRowBlock {
       const __m512d hi = _mm512_min_pd(_mm512_set1_pd(v_hi[k]), bottom);
       const __mmask8 valid = _mm512_cmp_pd_mask(hi, lo, _CMP_GT_OQ) & in_block & is_sloped;
       any |= valid;
+      present |= unsigned(valid != 0) << k;
       const __m512d vkk = _mm512_set1_pd(vk[k]), ukk = _mm512_set1_pd(uk[k]), sk = _mm512_set1_pd(slope[k]);
       const __m512d u_lo = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(lo, _mm512_set1_pd(v_lo[k]), _CMP_EQ_OQ),
                                                 _mm512_add_pd(ukk, _mm512_mul_pd(_mm512_sub_pd(lo, vkk), sk)),
@@ -375,12 +377,10 @@ struct CoverageRowBlock {
       const __m512d hi_u = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(mx, cb, _CMP_GT_OQ), cb, _mm512_min_pd(mx, ce));
       const __m512d c0r = _mm512_roundscale_pd(lo_u, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);     // >= 0: floor
       const __m512d c1r = _mm512_roundscale_pd(hi_u, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);  // ceil
-      const __m512d wk = _mm512_sub_pd(mx, mn);
-      const __mmask8 ramp = valid & _mm512_cmp_pd_mask(wk, min_width, _CMP_GT_OQ);
       _mm512_store_pd(umin[k], _mm512_mask_mov_pd(inf, valid, mn));
-      _mm512_store_pd(w[k], _mm512_maskz_mov_pd(valid, wk));
+      _mm512_store_pd(w[k], _mm512_maskz_sub_pd(valid, mx, mn));
       _mm512_store_pd(h[k], hk);
-      _mm512_store_pd(kh[k], _mm512_maskz_mul_pd(ramp, hk, _mm512_maskz_div_pd(ramp, half, wk)));  // h * (0.5 / w)
+      _mm512_store_pd(kh[k], _mm512_maskz_mov_pd(valid, _mm512_set1_pd(ramp[k])));
       lane_c0 = _mm512_mask_min_pd(lane_c0, valid, lane_c0, c0r);
       lane_c1 = _mm512_mask_max_pd(lane_c1, valid, lane_c1, c1r);
       down_c1 = _mm512_mask_max_pd(down_c1, valid & is_down, down_c1, c1r);
@@ -423,13 +423,16 @@ PLANVIEW_ALWAYS_INLINE void transpose8x8(__m512d (&m)[8]) {
   m[7] = _mm512_shuffle_f64x2(s3, s7, 0xDD);
 }
 
-/// Eight steps of eight lanes of doubles in [0, 1] to bytes round(255 x) (as x * 255
-/// + 0.5, truncated), transposed: byte 8 i + j of the result is lane i of step j.
+/// Steps (four or eight; the others count as zero) of eight lanes of doubles in
+/// [0, 1] to bytes round(255 x) (as x * 255 + 0.5, truncated), transposed: byte
+/// 8 i + j of the result is lane i of step j.
+template <int Steps>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
-PLANVIEW_ALWAYS_INLINE __m512i transposed_bytes(const __m512d (&m)[8]) {
+PLANVIEW_ALWAYS_INLINE __m512i transposed_bytes(const __m512d* m) {
+  static_assert(Steps == 4 || Steps == 8, "four or eight steps (the others are zero)");
   const __m512d scale = _mm512_set1_pd(255.0), half = _mm512_set1_pd(0.5);
-  __m128i pairs[4];
-  for (int p = 0; p < 4; ++p) {
+  __m128i pairs[4] = {_mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128()};
+  for (int p = 0; p < Steps / 2; ++p) {
     const __m256i a = _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(m[2 * p], scale), half));
     const __m256i b = _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(m[2 * p + 1], scale), half));
     pairs[p] = _mm512_cvtepi32_epi8(_mm512_inserti64x4(_mm512_castsi256_si512(a), b, 1));  // in [0, 255]
@@ -449,13 +452,13 @@ PLANVIEW_ALWAYS_INLINE __m512i transposed_bytes(const __m512d (&m)[8]) {
 
 /// One run of partial columns in each row of a block (lanes = rows): row i's run
 /// starts at column start[i] and has len[i] columns, each base[i] + (A(c + 1) -
-/// A(c)), A summing the ramps of the edges first[0, n) (all lanes), then of the
-/// edges second[0, n) (the lanes of `second_lanes`); edge 4 is none.
+/// A(c)), A summing the ramps of the edges first[0, n_first) (all lanes), then of
+/// the edges second[0, n_second) (the lanes of `second_lanes`), each in edge order.
 struct CoverageRun {
   alignas(32) std::int32_t start[8], len[8];  // columns < 2^31
   __m512d start_d, base;
   int first[4], second[4];
-  int n = 2;
+  int n_first = 0, n_second = 0;
   __mmask8 second_lanes = 0;
   bool with_base = false;  // false: base is +0, which adds nothing to a value that is drawn (> 0)
   std::int32_t longest = 0;
@@ -477,18 +480,17 @@ PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 PLANVIEW_ALWAYS_INLINE __m512d run_area(const CoverageRowBlock& blk, const CoverageRun& run, std::int32_t j) {
   const __m512d x = _mm512_add_pd(run.start_d, _mm512_set1_pd(double(j)));
   __m512d a = _mm512_setzero_pd();
-  for (int s = 0; s < run.n; ++s) {
+  for (int s = 0; s < run.n_first; ++s) {
     const int k = run.first[s];
     a = _mm512_add_pd(a, piece_ramp8(x, _mm512_load_pd(blk.umin[k]), _mm512_load_pd(blk.w[k]), _mm512_load_pd(blk.h[k]),
                                      _mm512_load_pd(blk.kh[k])));
   }
-  if (run.second_lanes)
-    for (int s = 0; s < run.n; ++s) {
-      const int k = run.second[s];
-      a = _mm512_mask_add_pd(a, run.second_lanes, a,
-                             piece_ramp8(x, _mm512_load_pd(blk.umin[k]), _mm512_load_pd(blk.w[k]),
-                                         _mm512_load_pd(blk.h[k]), _mm512_load_pd(blk.kh[k])));
-    }
+  for (int s = 0; s < run.n_second; ++s) {
+    const int k = run.second[s];
+    a = _mm512_mask_add_pd(a, run.second_lanes, a,
+                           piece_ramp8(x, _mm512_load_pd(blk.umin[k]), _mm512_load_pd(blk.w[k]),
+                                       _mm512_load_pd(blk.h[k]), _mm512_load_pd(blk.kh[k])));
+  }
   return a;
 }
 
@@ -517,18 +519,19 @@ PLANVIEW_ALWAYS_INLINE void draw_run(const CoverageRowBlock& blk, const Coverage
   for (std::int32_t j0 = 0; j0 < run.longest; j0 += 8) {
     __m512d m[8];
     for (int j = 0; j < 4; ++j) m[j] = run_value(blk, run, j0 + j, before);
-    if (run.longest - j0 <= 4)
+    const bool four = run.longest - j0 <= 4;
+    if (four)
       m[4] = m[5] = m[6] = m[7] = zero;
     else
       for (int j = 4; j < 8; ++j) m[j] = run_value(blk, run, j0 + j, before);
     if constexpr (std::is_same<Op, StoreU8>::value) {
-      alignas(64) std::uint8_t bytes[64];
-      _mm512_store_si512(bytes, transposed_bytes(m));
+      // Row i's bytes are bytes [8 i, 8 i + 8) of t: one masked store per row from
+      // 8 i bytes before its columns (the masked-off bytes are not accessed).
+      const __m512i t = four ? transposed_bytes<4>(m) : transposed_bytes<8>(m);
       for (int i = 0; i < 8; ++i) {
         const std::int32_t left = std::min(std::max(run.len[i] - j0, 0), 8);
-        _mm512_mask_storeu_epi8(
-            rows[i] + run.start[i] + j0, __mmask64(_bzhi_u32(0xFF, unsigned(left))),
-            _mm512_castsi128_si512(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(bytes + 8 * i))));
+        const std::uintptr_t at = reinterpret_cast<std::uintptr_t>(rows[i] + run.start[i] + j0) - 8u * unsigned(i);
+        _mm512_mask_storeu_epi8(reinterpret_cast<void*>(at), __mmask64(_bzhi_u32(0xFF, unsigned(left))) << (8 * i), t);
       }
     } else {
       transpose8x8(m);
@@ -559,6 +562,7 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   // The box's edges as in avx2::CoverageBoxLanes, spilled for broadcasts.
   const avx2::CoverageBoxLanes box(q);
   alignas(32) double vk[4], uk[4], slope[4], v_lo[4], v_hi[4], u_at_lo[4], u_at_hi[4];
+  const double* ramp = q.ramp;
   _mm256_store_pd(vk, box.vk);
   _mm256_store_pd(uk, box.uk);
   _mm256_store_pd(slope, box.slope);
@@ -569,21 +573,21 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   const int down = _mm256_movemask_pd(box.down), sloped = _mm256_movemask_pd(box.sloped);
   const double cbd = double(c_begin), ced = double(c_end);
   CoverageRowBlock blk;
-  // The slots of each side's edges (CoverageBoxLanes), a missing one as edge 4.
-  CoverageRun left, right;
-  left.n = right.n = box.slots;
+  // The slots of each side's edges (CoverageBoxLanes), a missing one as edge 4
+  // (which is never present).
+  int left_slot[4], right_slot[4];
   for (int s = 0; s < box.slots; ++s) {
-    left.first[s] = right.first[s] = box.right_edge[s] >= 0 ? box.right_edge[s] : 4;
-    left.first[s] = box.left_edge[s] >= 0 ? box.left_edge[s] : 4;
-    left.second[s] = right.first[s];
+    left_slot[s] = box.left_edge[s] >= 0 ? box.left_edge[s] : 4;
+    right_slot[s] = box.right_edge[s] >= 0 ? box.right_edge[s] : 4;
   }
+  CoverageRun left, right;
   right.with_base = true;
   left.base = _mm512_setzero_pd();
   Acc* rows[8];
   alignas(64) std::uint8_t fill_byte[64];
   for (std::int64_t r0 = r_begin; r0 < r_end; r0 += 8) {
     const int n_rows = int(std::min<std::int64_t>(8, r_end - r0));
-    blk.setup(vk, uk, slope, v_lo, v_hi, u_at_lo, u_at_hi, down, sloped, r0, n_rows, cbd, ced);
+    blk.setup(vk, uk, slope, ramp, v_lo, v_hi, u_at_lo, u_at_hi, down, sloped, r0, n_rows, cbd, ced);
     if (!blk.draw) continue;
     const __mmask8 draw = __mmask8(blk.draw);
     const __m512d cmin = _mm512_load_pd(blk.cmin), cmax = _mm512_load_pd(blk.cmax);
@@ -594,6 +598,18 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     const __mmask8 full = draw & _mm512_cmp_pd_mask(ie, ib, _CMP_GT_OQ);
     left.set_columns(cmin, _mm512_mask_mov_pd(cmax, full, ib), draw);
     left.second_lanes = __mmask8(draw & ~full);
+    // Each run sums the edges of its slots that meet the block (the others add +0).
+    int n_left = 0, n_right = 0;
+    for (int s = 0; s < box.slots; ++s) {
+      left.first[n_left] = left_slot[s];
+      n_left += (blk.present >> left_slot[s]) & 1;
+      right.first[n_right] = right_slot[s];
+      n_right += (blk.present >> right_slot[s]) & 1;
+    }
+    for (int s = 0; s < n_right; ++s) left.second[s] = right.first[s];
+    left.n_first = n_left;
+    left.n_second = left.second_lanes ? n_right : 0;
+    right.n_first = n_right;
     right.set_columns(ie, cmax, full);
     right.base = _mm512_load_pd(blk.height);
     // Rows past the block's end point at its last row and draw nothing.
@@ -629,8 +645,8 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   }
 }
 
-/// dst[x] = round(255 * src[x]) (as src[x] * 255 + 0.5, truncated) for x in [lo, hi),
-/// sixteen per step, the last step masked; then src[x] = 0.
+/// dst[x] = round(255 * src[x]) (as src[x] * 255 + 0.5, truncated) where src[x] > 0,
+/// for x in [lo, hi), sixteen per step, the last step masked; then src[x] = 0.
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 inline void coverage_store_u8(std::uint8_t* dst, double* src, std::int64_t lo, std::int64_t hi) {
   const __m512d scale = _mm512_set1_pd(255.0), half = _mm512_set1_pd(0.5), zero = _mm512_setzero_pd();
@@ -642,7 +658,9 @@ inline void coverage_store_u8(std::uint8_t* dst, double* src, std::int64_t lo, s
     const __m256i ia = _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(a, scale), half));
     const __m256i ib = _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(b, scale), half));
     const __m128i bytes = _mm512_cvtepi32_epi8(_mm512_inserti64x4(_mm512_castsi256_si512(ia), ib, 1));  // in [0, 255]
-    _mm512_mask_storeu_epi8(dst + x, __mmask64(k), _mm512_castsi128_si512(bytes));
+    const __mmask16 drawn =
+        __mmask16(_mm512_cmp_pd_mask(a, zero, _CMP_GT_OQ) | (unsigned(_mm512_cmp_pd_mask(b, zero, _CMP_GT_OQ)) << 8));
+    _mm512_mask_storeu_epi8(dst + x, __mmask64(k & drawn), _mm512_castsi128_si512(bytes));
     _mm512_mask_storeu_pd(src + x, __mmask8(k), zero);
     _mm512_mask_storeu_pd(src + x + 8, __mmask8(k >> 8), zero);
   }
@@ -654,22 +672,32 @@ PLANVIEW_AVX512_WARNINGS_END
 
 namespace avx2 {
 
-/// dst[x] = round(255 * src[x]) (as src[x] * 255 + 0.5, truncated) for x in [lo, hi),
-/// eight per step; then src[x] = 0.
+/// dst[x] = round(255 * src[x]) (as src[x] * 255 + 0.5, truncated) where src[x] > 0,
+/// for x in [lo, hi), eight per step (the other bytes of a step are kept); then
+/// src[x] = 0.
 PLANVIEW_TARGET("avx2")
 inline void coverage_store_u8(std::uint8_t* dst, double* src, std::int64_t lo, std::int64_t hi) {
   const __m256d scale = _mm256_set1_pd(255.0), half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
   std::int64_t x = lo;
   for (; x + 8 <= hi; x += 8) {
-    const __m128i i0 = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(src + x), scale), half));
-    const __m128i i1 = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(src + x + 4), scale), half));
+    const __m256d a = _mm256_loadu_pd(src + x), b = _mm256_loadu_pd(src + x + 4);
+    const __m128i i0 = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(a, scale), half));
+    const __m128i i1 = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(b, scale), half));
     const __m128i w = _mm_packus_epi32(i0, i1);  // values in [0, 255]: no saturation
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(dst + x), _mm_packus_epi16(w, w));
+    // Lanes with src > 0 as bytes: the 32-bit halves of the 64-bit compare masks.
+    const __m128i m0 = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
+        _mm256_castpd_si256(_mm256_cmp_pd(a, zero, _CMP_GT_OQ)), _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7)));
+    const __m128i m1 = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
+        _mm256_castpd_si256(_mm256_cmp_pd(b, zero, _CMP_GT_OQ)), _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7)));
+    const __m128i mw = _mm_packs_epi32(m0, m1);  // -1 or 0 per pixel, as 16 bits
+    const __m128i old = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(dst + x));
+    const __m128i bytes = _mm_blendv_epi8(old, _mm_packus_epi16(w, w), _mm_packs_epi16(mw, mw));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(dst + x), bytes);
     _mm256_storeu_pd(src + x, zero);
     _mm256_storeu_pd(src + x + 4, zero);
   }
   for (; x < hi; ++x) {
-    dst[x] = static_cast<std::uint8_t>(src[x] * 255.0 + 0.5);
+    if (src[x] > 0) dst[x] = static_cast<std::uint8_t>(src[x] * 255.0 + 0.5);
     src[x] = 0;
   }
 }
