@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <type_traits>
 
@@ -241,8 +242,15 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
   const std::int64_t plane = grid.num_pixels(), width = grid.width, height = grid.height;
   const CoverageHead head(boxes_n5, classes, order, n, g);
   // acc is all zero between tiles: each tile re-zeroes exactly what it drew.
+  // acc is zeroed when first needed: whole for tiles, by region for the groups (their
+  // stores re-zero what they drew, so a zeroed part stays zero).
   double acc[coverage_tile_pixels];
-  for (double& v : acc) v = 0;
+  bool acc_zero = false;  // is all of acc zero?
+  auto zero_acc = [&](std::int64_t count) {
+    if (acc_zero) return;
+    std::memset(acc, 0, sizeof(double) * static_cast<std::size_t>(count));
+    acc_zero = count == coverage_tile_pixels;
+  };
   CoverageRowExtents extents[coverage_tile_rows];
   CoverageSharedRows shared[coverage_chunk];
   std::uint8_t cluster[coverage_chunk];
@@ -288,6 +296,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
           }
           continue;
         }
+        zero_acc((r1 - r0) * w);
         for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].n = 0;
         for (std::size_t b = p; b < q; ++b) {
           const std::size_t j = head.keys[b] & 255;
@@ -299,6 +308,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
     }
     const std::int64_t tile_w = width < coverage_tile_pixels ? width : coverage_tile_pixels;
     const std::int64_t tile_h = std::min(coverage_tile_pixels / tile_w, coverage_tile_rows);
+    if (any_tiled) zero_acc(coverage_tile_pixels);
     for (std::int64_t c0 = 0; c0 < width && any_tiled; c0 += tile_w) {
       const std::int64_t c1 = c0 + tile_w < width ? c0 + tile_w : width;
       const std::int64_t w = c1 - c0;
