@@ -373,10 +373,10 @@ struct CoverageRowBlock {
       const __m512d hk =
           _mm512_maskz_mov_pd(valid, _mm512_mask_blend_pd(is_down, _mm512_sub_pd(lo, hi), _mm512_sub_pd(hi, lo)));
       const __m512d mn = _mm512_min_pd(u_lo, u_hi), mx = _mm512_max_pd(u_hi, u_lo);
-      const __m512d lo_u = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(mn, cb, _CMP_GT_OQ), cb, _mm512_min_pd(mn, ce));
-      const __m512d hi_u = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(mx, cb, _CMP_GT_OQ), cb, _mm512_min_pd(mx, ce));
-      const __m512d c0r = _mm512_roundscale_pd(lo_u, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);     // >= 0: floor
-      const __m512d c1r = _mm512_roundscale_pd(hi_u, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);  // ceil
+      // floor and ceil of the extent; the clamp to [cb, ce] that the scalar code applies
+      // first is applied to the minima and maxima below (the same integers: cb, ce are).
+      const __m512d c0r = _mm512_roundscale_pd(mn, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+      const __m512d c1r = _mm512_roundscale_pd(mx, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
       _mm512_store_pd(umin[k], _mm512_mask_mov_pd(inf, valid, mn));
       _mm512_store_pd(w[k], _mm512_maskz_sub_pd(valid, mx, mn));
       _mm512_store_pd(h[k], hk);
@@ -387,9 +387,13 @@ struct CoverageRowBlock {
       up_c0 = _mm512_mask_min_pd(up_c0, valid & ~is_down, up_c0, c0r);
       hsum = _mm512_mask_add_pd(hsum, is_down, hsum, hk);  // (0 + h) for each left piece, in edge order
     }
-    // std::min(ced, x) is x < ced ? x : ced, std::max(cbd, x) is cbd < x ? x : cbd.
-    const __m512d vcmin = _mm512_min_pd(lane_c0, ce), vcmax = _mm512_max_pd(lane_c1, cb);
-    const __m512d full_begin = _mm512_max_pd(down_c1, cb), full_end = _mm512_min_pd(up_c0, ce);
+    // The scalar code's c0 = floor(clamp(umin)) is clamp(floor(umin)), and the clamp
+    // commutes with the minima and maxima over the pieces; its start values (c_end,
+    // c_begin) are where an empty minimum (+inf) or maximum (-inf) clamps to.
+    const __m512d vcmin = _mm512_min_pd(_mm512_max_pd(lane_c0, cb), ce);
+    const __m512d vcmax = _mm512_min_pd(_mm512_max_pd(lane_c1, cb), ce);
+    const __m512d full_begin = _mm512_min_pd(_mm512_max_pd(down_c1, cb), ce);
+    const __m512d full_end = _mm512_min_pd(_mm512_max_pd(up_c0, cb), ce);
     const __m512d vib = _mm512_min_pd(_mm512_max_pd(full_begin, vcmin), vcmax);
     const __m512d vie = _mm512_min_pd(_mm512_max_pd(full_end, vib), vcmax);
     draw = unsigned(any & _mm512_cmp_pd_mask(vcmin, vcmax, _CMP_LT_OQ));
@@ -479,11 +483,14 @@ struct CoverageRun {
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 PLANVIEW_ALWAYS_INLINE __m512d run_area(const CoverageRowBlock& blk, const CoverageRun& run, std::int32_t j) {
   const __m512d x = _mm512_add_pd(run.start_d, _mm512_set1_pd(double(j)));
+  // The sum starts from the first ramp, not 0 + it: they differ only in the sign of a
+  // zero, which no value that is drawn (> 0) can tell.
   __m512d a = _mm512_setzero_pd();
   for (int s = 0; s < run.n_first; ++s) {
     const int k = run.first[s];
-    a = _mm512_add_pd(a, piece_ramp8(x, _mm512_load_pd(blk.umin[k]), _mm512_load_pd(blk.w[k]), _mm512_load_pd(blk.h[k]),
-                                     _mm512_load_pd(blk.kh[k])));
+    const __m512d t = piece_ramp8(x, _mm512_load_pd(blk.umin[k]), _mm512_load_pd(blk.w[k]), _mm512_load_pd(blk.h[k]),
+                                  _mm512_load_pd(blk.kh[k]));
+    a = s == 0 ? t : _mm512_add_pd(a, t);
   }
   for (int s = 0; s < run.n_second; ++s) {
     const int k = run.second[s];
@@ -494,15 +501,18 @@ PLANVIEW_ALWAYS_INLINE __m512d run_area(const CoverageRowBlock& blk, const Cover
   return a;
 }
 
-/// The value min(1, base + (A(c + 1) - A(c))) of column c = start + j in every lane,
+/// The value min(1, base + (A(c + 1) - A(c))) of column c = start + j in every lane
+/// (without the min when !Clamp: uint8 stores round 1 + a few ulps to 255 too),
 /// given before = A(c); leaves A(c + 1) in before.
+template <bool Clamp>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
-PLANVIEW_ALWAYS_INLINE __m512d run_value(const CoverageRowBlock& blk, const CoverageRun& run, std::int32_t j,
-                                         __m512d& before) {
+PLANVIEW_ALWAYS_INLINE __m512d
+    run_value(const CoverageRowBlock& blk, const CoverageRun& run, std::int32_t j, __m512d& before) {
   const __m512d after = run_area(blk, run, j + 1);
   const __m512d d = _mm512_sub_pd(after, before);
   before = after;
-  return _mm512_min_pd(run.with_base ? _mm512_add_pd(run.base, d) : d, _mm512_set1_pd(1.0));  // a < 1 ? a : 1
+  const __m512d a = run.with_base ? _mm512_add_pd(run.base, d) : d;
+  return Clamp ? _mm512_min_pd(a, _mm512_set1_pd(1.0)) : a;  // a < 1 ? a : 1
 }
 
 /// Run `run` of every row of block blk, eight columns of each row per step (four
@@ -518,12 +528,13 @@ PLANVIEW_ALWAYS_INLINE void draw_run(const CoverageRowBlock& blk, const Coverage
   __m512d before = run_area(blk, run, 0);
   for (std::int32_t j0 = 0; j0 < run.longest; j0 += 8) {
     __m512d m[8];
-    for (int j = 0; j < 4; ++j) m[j] = run_value(blk, run, j0 + j, before);
+    constexpr bool clamp = !std::is_same<Op, StoreU8>::value;
+    for (int j = 0; j < 4; ++j) m[j] = run_value<clamp>(blk, run, j0 + j, before);
     const bool four = run.longest - j0 <= 4;
     if (four)
       m[4] = m[5] = m[6] = m[7] = zero;
     else
-      for (int j = 4; j < 8; ++j) m[j] = run_value(blk, run, j0 + j, before);
+      for (int j = 4; j < 8; ++j) m[j] = run_value<clamp>(blk, run, j0 + j, before);
     if constexpr (std::is_same<Op, StoreU8>::value) {
       // Row i's bytes are bytes [8 i, 8 i + 8) of t: one masked store per row from
       // 8 i bytes before its columns (the masked-off bytes are not accessed).
