@@ -122,6 +122,26 @@ TEMPLATE_TEST_CASE("coverage: the AVX2 kernels match the scalar kernels bit for 
   check_kernels_match_scalar<TestType, planview::detail::Avx2CoverageKernels>(planview::SimdBackend::avx2, 991, 3000);
 }
 
+TEST_CASE("coverage: the AVX2 box setup gives the scalar setup's quads bit for bit", "[coverage][simd]") {
+  if (!planview::simd_backend_supported(planview::SimdBackend::avx2)) return;
+  std::mt19937_64 rng(1213);
+  int differing = 0, drawn = 0;
+  for (int t = 0; t < 4000; ++t) {
+    const planview::PlanGridd grid = random_grid<double>(rng, 96);
+    const planview::detail::CoverageGrid g(grid);
+    const planview::Boxd b = random_box<double>(rng, grid);
+    const planview::detail::CoverageQuad want = planview::detail::setup_coverage_quad(b, g);
+    const planview::detail::CoverageQuad got = planview::detail::avx2::setup_coverage_quad(b, g);
+    drawn += !want.empty();
+    if (std::memcmp(&want, &got, sizeof want) != 0) {
+      ++differing;
+      UNSCOPED_INFO("box " << t << " " << describe(grid));
+    }
+  }
+  CHECK(differing == 0);
+  CHECK(drawn > 2000);  // most boxes reach their grids
+}
+
 TEMPLATE_TEST_CASE("coverage: the AVX-512 kernels match the scalar kernels bit for bit", "[coverage][simd]",
                    std::uint8_t, float, double) {
   check_kernels_match_scalar<TestType, planview::detail::Avx512CoverageKernels>(planview::SimdBackend::avx512, 993,

@@ -52,13 +52,14 @@ struct CoverageHead {
   std::size_t size = 0;                // non-empty boxes in keys
   std::size_t head = 0;                // boxes looked at, min(n, coverage_chunk)
 
-  template <typename T, typename Class>
-  CoverageHead(const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
+  /// Sets up the boxes with Kernels::setup_quad (the same quads for every kernel set).
+  template <typename Kernels, typename T, typename Class>
+  CoverageHead(Kernels, const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
                const CoverageGrid& g) {
     head = n < coverage_chunk ? n : coverage_chunk;
     for (std::size_t k = 0; k < head; ++k) {
       const std::size_t i = frame_box(order, k);
-      const CoverageQuad q = setup_coverage_quad(coverage_box_at(boxes_n5, i), g);
+      const CoverageQuad q = Kernels::setup_quad(coverage_box_at(boxes_n5, i), g);
       if (q.empty()) continue;
       quads[size] = q;
       keys[size] = (std::uint64_t(classes[i]) << 40) | (std::uint64_t(q.row_begin) << 8) | size;
@@ -102,7 +103,7 @@ void render_coverage_direct(const T* boxes_n5, const Class* classes, const std::
                             const PlanGrid<T>& grid, int num_classes, Out* out, Op op) {
   const CoverageGrid g(grid);
   const std::int64_t plane = grid.num_pixels(), width = grid.width, height = grid.height;
-  const CoverageHead head(boxes_n5, classes, order, n, g);
+  const CoverageHead head(Kernels{}, boxes_n5, classes, order, n, g);
   const std::int64_t rows = std::int64_t(PLANVIEW_COVERAGE_TILE_BYTES) / (width * std::int64_t(sizeof(Out)));
   const std::int64_t step = rows > 0 ? rows : 1;
   std::size_t p = 0;
@@ -240,7 +241,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
                         const PlanGrid<T>& grid, int num_classes, std::uint8_t* out, Op op) {
   const CoverageGrid g(grid);
   const std::int64_t plane = grid.num_pixels(), width = grid.width, height = grid.height;
-  const CoverageHead head(boxes_n5, classes, order, n, g);
+  const CoverageHead head(Kernels{}, boxes_n5, classes, order, n, g);
   // acc is all zero between tiles: each tile re-zeroes exactly what it drew.
   // acc is zeroed when first needed: whole for tiles, by region for the groups (their
   // stores re-zero what they drew, so a zeroed part stays zero).

@@ -87,44 +87,53 @@ PLANVIEW_ALWAYS_INLINE std::int64_t ceil_nonnegative_d(double x) {
   return t + (double(t) < x ? 1 : 0);
 }
 
-/// Sets up box (x, y, yaw, length, width) for coverage on grid g. A box wholly
-/// outside the grid (or touching it only along a line) comes back empty, in O(1)
-/// and before any trigonometry when its bounding circle misses the grid.
+/// A box's centre, half sizes and heading, in metres, as the coverage setup uses them.
+struct CoverageFrame {
+  double cx, cy, hw, hl, sn, cs;
+};
+
+/// The first part of setup_coverage_quad: false (the box is empty) when box's bounding
+/// circle misses the grid, in O(1) and before any trigonometry, or when the box misses
+/// the grid's circumscribed disc; a box far larger than the grid is cut down to its
+/// part within that disc (the same intersection with the grid): corners ~1e100 px away
+/// would otherwise cancel every pixel's area away. Boxes within the disc are unchanged.
 template <typename T>
-CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
-  CoverageQuad q;
+bool coverage_frame(const Box<T>& box, const CoverageGrid& g, CoverageFrame& f) {
   const double x = double(box.x), y = double(box.y);
   double hw = double(box.width) / 2, hl = double(box.length) / 2;
   const double radius = hw + hl;
-  if (!(x + radius > g.x0 && x - radius < g.x1 && y + radius > g.y0 && y - radius < g.y1)) return q;
+  if (!(x + radius > g.x0 && x - radius < g.x1 && y + radius > g.y0 && y - radius < g.y1)) return false;
   double sn, cs;
   fast_sincos(double(box.yaw), sn, cs);
-  // A box far larger than the grid is cut down to its part within the grid's
-  // circumscribed disc (the same intersection with the grid): corners ~1e100 px away
-  // would otherwise cancel every pixel's area away. Boxes within the disc are unchanged.
   double cx = x, cy = y;
-  {
-    const double gx = 0.5 * (g.x0 + g.x1), gy = 0.5 * (g.y0 + g.y1);
-    const double disc = g.disc;
-    const double s_c = cs * (x - gx) + sn * (y - gy), t_c = -sn * (x - gx) + cs * (y - gy);
-    if (std::abs(s_c) + hw > disc || std::abs(t_c) + hl > disc) {
-      const double s0 = std::max(s_c - hw, -disc), s1 = std::min(s_c + hw, disc);
-      const double t0 = std::max(t_c - hl, -disc), t1 = std::min(t_c + hl, disc);
-      if (!(s0 < s1 && t0 < t1)) return q;  // misses the disc, hence the grid
-      const double sm = 0.5 * (s0 + s1), tm = 0.5 * (t0 + t1);
-      cx = gx + cs * sm - sn * tm;
-      cy = gy + sn * sm + cs * tm;
-      hw = 0.5 * (s1 - s0);
-      hl = 0.5 * (t1 - t0);
-    }
+  const double gx = 0.5 * (g.x0 + g.x1), gy = 0.5 * (g.y0 + g.y1);
+  const double disc = g.disc;
+  const double s_c = cs * (x - gx) + sn * (y - gy), t_c = -sn * (x - gx) + cs * (y - gy);
+  if (std::abs(s_c) + hw > disc || std::abs(t_c) + hl > disc) {
+    const double s0 = std::max(s_c - hw, -disc), s1 = std::min(s_c + hw, disc);
+    const double t0 = std::max(t_c - hl, -disc), t1 = std::min(t_c + hl, disc);
+    if (!(s0 < s1 && t0 < t1)) return false;  // misses the disc, hence the grid
+    const double sm = 0.5 * (s0 + s1), tm = 0.5 * (t0 + t1);
+    cx = gx + cs * sm - sn * tm;
+    cy = gy + sn * sm + cs * tm;
+    hw = 0.5 * (s1 - s0);
+    hl = 0.5 * (t1 - t0);
   }
+  f = CoverageFrame{cx, cy, hw, hl, sn, cs};
+  return true;
+}
+
+/// The second part of setup_coverage_quad: the corners in pixel units, their bounds,
+/// the edges' slopes and ramps, and the rows (q stays empty when the box misses the
+/// grid). The SIMD setup (kernels/coverage_avx2.hpp) evaluates the same operations.
+inline void coverage_corners(const CoverageFrame& f, const CoverageGrid& g, CoverageQuad& q) {
   // Corners relative to the centre first: no cancellation for small boxes far from the origin.
-  const double uc = (cx - g.x0) / g.sx, vc = (g.y1 - cy) / g.sy;
-  const double a[4] = {hw, -hw, -hw, hw}, b[4] = {hl, hl, -hl, -hl};
+  const double uc = (f.cx - g.x0) / g.sx, vc = (g.y1 - f.cy) / g.sy;
+  const double a[4] = {f.hw, -f.hw, -f.hw, f.hw}, b[4] = {f.hl, f.hl, -f.hl, -f.hl};
   double vmin = 0, vmax = 0;
   for (int k = 0; k < 4; ++k) {
-    q.u[k] = uc + (cs * a[k] - sn * b[k]) / g.sx;
-    q.v[k] = vc - (sn * a[k] + cs * b[k]) / g.sy;
+    q.u[k] = uc + (f.cs * a[k] - f.sn * b[k]) / g.sx;
+    q.v[k] = vc - (f.sn * a[k] + f.cs * b[k]) / g.sy;
     if (k == 0) {
       q.umin = q.umax = q.u[0];
       vmin = vmax = q.v[0];
@@ -135,7 +144,7 @@ CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
       vmax = std::max(vmax, q.v[k]);
     }
   }
-  if (!(q.umax > 0 && q.umin < g.columns && vmax > 0 && vmin < g.rows)) return q;  // outside, or NaN
+  if (!(q.umax > 0 && q.umin < g.columns && vmax > 0 && vmin < g.rows)) return;  // outside, or NaN
   for (int k = 0; k < 4; ++k) {
     const int n = (k + 1) & 3;
     const double dv = q.v[n] - q.v[k];
@@ -146,6 +155,16 @@ CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
   }
   q.row_begin = vmin > 0 ? floor_nonnegative(vmin) : 0;
   q.row_end = ceil_nonnegative_d(vmax < g.rows ? vmax : g.rows);
+}
+
+/// Sets up box (x, y, yaw, length, width) for coverage on grid g. A box wholly
+/// outside the grid (or touching it only along a line) comes back empty, in O(1)
+/// and before any trigonometry when its bounding circle misses the grid.
+template <typename T>
+CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
+  CoverageQuad q;
+  CoverageFrame f;
+  if (coverage_frame(box, g, f)) coverage_corners(f, g, q);
   return q;
 }
 
@@ -249,6 +268,11 @@ struct StoreU8 {
 struct ScalarCoverageKernels {
   /// The reference accumulates every box (no direct uint8 writes).
   static constexpr bool direct_u8 = false;
+  /// setup_coverage_quad, which the SIMD kernels' setups match bit for bit.
+  template <typename T>
+  static CoverageQuad setup_quad(const Box<T>& box, const CoverageGrid& g) {
+    return setup_coverage_quad(box, g);
+  }
   /// The exact coverage of the columns [from, to) of one row whose pieces are
   /// p[0, np), combined into row[c] with op where it is > 0: start + (A(c + 1) -
   /// A(c)), A(x) summing from 0 piece_ramp of each piece of the given side (side > 0:

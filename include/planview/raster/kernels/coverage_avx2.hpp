@@ -81,6 +81,49 @@ PLANVIEW_ALWAYS_INLINE void combine4(Acc* dst, __m256d a, __m256d mask, Op) {
   }
 }
 
+/// coverage_corners with the four corners in the lanes (the same operations lane by
+/// lane; the minima and maxima of finite values do not depend on their order).
+PLANVIEW_TARGET("avx2")
+inline void coverage_corners(const CoverageFrame& f, const CoverageGrid& g, CoverageQuad& q) {
+  const double uc = (f.cx - g.x0) / g.sx, vc = (g.y1 - f.cy) / g.sy;
+  const __m256d a = _mm256_setr_pd(f.hw, -f.hw, -f.hw, f.hw), b = _mm256_setr_pd(f.hl, f.hl, -f.hl, -f.hl);
+  const __m256d cs = _mm256_set1_pd(f.cs), sn = _mm256_set1_pd(f.sn);
+  const __m256d u =
+      _mm256_add_pd(_mm256_set1_pd(uc),
+                    _mm256_div_pd(_mm256_sub_pd(_mm256_mul_pd(cs, a), _mm256_mul_pd(sn, b)), _mm256_set1_pd(g.sx)));
+  const __m256d v =
+      _mm256_sub_pd(_mm256_set1_pd(vc),
+                    _mm256_div_pd(_mm256_add_pd(_mm256_mul_pd(sn, a), _mm256_mul_pd(cs, b)), _mm256_set1_pd(g.sy)));
+  _mm256_storeu_pd(q.u, u);
+  _mm256_storeu_pd(q.v, v);
+  q.umin = lane_min(u);
+  q.umax = lane_max(u);
+  const double vmin = lane_min(v), vmax = lane_max(v);
+  if (!(q.umax > 0 && q.umin < g.columns && vmax > 0 && vmin < g.rows)) return;            // outside, or NaN
+  const __m256d un = _mm256_permute4x64_pd(u, 0x39), vn = _mm256_permute4x64_pd(v, 0x39);  // corners k + 1
+  const __m256d zero = _mm256_setzero_pd(), half = _mm256_set1_pd(0.5);
+  const __m256d dv = _mm256_sub_pd(vn, v);
+  const __m256d slope = _mm256_and_pd(_mm256_div_pd(_mm256_sub_pd(un, u), dv), _mm256_cmp_pd(dv, zero, _CMP_NEQ_UQ));
+  const __m256d steep = _mm256_andnot_pd(_mm256_set1_pd(-0.0), slope);
+  const __m256d sign = _mm256_blendv_pd(_mm256_set1_pd(-0.5), half, _mm256_cmp_pd(dv, zero, _CMP_GT_OQ));
+  const __m256d ramp =
+      _mm256_and_pd(_mm256_div_pd(sign, steep), _mm256_cmp_pd(steep, _mm256_set1_pd(coverage_min_slope), _CMP_GT_OQ));
+  _mm256_storeu_pd(q.slope, slope);
+  _mm256_storeu_pd(q.ramp, ramp);
+  q.row_begin = vmin > 0 ? floor_nonnegative(vmin) : 0;
+  q.row_end = ceil_nonnegative_d(vmax < g.rows ? vmax : g.rows);
+}
+
+/// setup_coverage_quad with coverage_corners in AVX2: the same quad, bit for bit.
+template <typename T>
+PLANVIEW_TARGET("avx2")
+CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
+  CoverageQuad q;
+  CoverageFrame f;
+  if (coverage_frame(box, g, f)) avx2::coverage_corners(f, g, q);  // qualified: not detail:: by ADL
+  return q;
+}
+
 /// A box's edges in the four lanes (edge k from corner k to corner k + 1 in lane
 /// k), and which lanes hold its left (descending) and right (ascending) edges.
 struct CoverageBoxLanes {
@@ -723,6 +766,10 @@ inline void coverage_store_u8(std::uint8_t* dst, double* src, std::int64_t lo, s
 struct Avx512CoverageKernels {
   /// Boxes alone on their pixels are written straight into uint8 outputs.
   static constexpr bool direct_u8 = true;
+  template <typename T>
+  static CoverageQuad setup_quad(const Box<T>& box, const CoverageGrid& g) {
+    return avx2::setup_coverage_quad(box, g);
+  }
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
@@ -738,6 +785,10 @@ struct Avx512CoverageKernels {
 /// The AVX2 kernels of the coverage path.
 struct Avx2CoverageKernels {
   static constexpr bool direct_u8 = false;
+  template <typename T>
+  static CoverageQuad setup_quad(const Box<T>& box, const CoverageGrid& g) {
+    return avx2::setup_coverage_quad(box, g);
+  }
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
