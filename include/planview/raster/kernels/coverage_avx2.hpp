@@ -473,13 +473,13 @@ PLANVIEW_ALWAYS_INLINE void transpose8x8(__m512d (&m)[8]) {
   m[7] = _mm512_shuffle_f64x2(s3, s7, 0xDD);
 }
 
-/// Steps (four or eight; the others count as zero) of eight lanes of doubles in
+/// Steps (two, four or eight; the others count as zero) of eight lanes of doubles in
 /// [0, 1] to bytes round(255 x) (as x * 255 + 0.5, truncated), transposed: byte
 /// 8 i + j of the result is lane i of step j.
 template <int Steps>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 PLANVIEW_ALWAYS_INLINE __m512i transposed_bytes(const __m512d* m) {
-  static_assert(Steps == 4 || Steps == 8, "four or eight steps (the others are zero)");
+  static_assert(Steps == 2 || Steps == 4 || Steps == 8, "two, four or eight steps (the others are zero)");
   const __m512d scale = _mm512_set1_pd(255.0), half = _mm512_set1_pd(0.5);
   __m128i pairs[4] = {_mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128()};
   for (int p = 0; p < Steps / 2; ++p) {
@@ -575,16 +575,21 @@ PLANVIEW_ALWAYS_INLINE void draw_run(const CoverageRowBlock& blk, const Coverage
   for (std::int32_t j0 = 0; j0 < run.longest; j0 += 8) {
     __m512d m[8];
     constexpr bool clamp = !std::is_same<Op, StoreU8>::value;
-    for (int j = 0; j < 4; ++j) m[j] = run_value<clamp>(blk, run, j0 + j, before);
-    const bool four = run.longest - j0 <= 4;
-    if (four)
-      m[4] = m[5] = m[6] = m[7] = zero;
-    else
+    // Two, four or eight columns of each row (most runs have two or fewer).
+    const std::int32_t rest = run.longest - j0;
+    const int steps = rest <= 2 ? 2 : rest <= 4 ? 4 : 8;
+    for (int j = 0; j < 2; ++j) m[j] = run_value<clamp>(blk, run, j0 + j, before);
+    for (int j = 2; j < 8; ++j) m[j] = zero;
+    if (steps > 2)
+      for (int j = 2; j < 4; ++j) m[j] = run_value<clamp>(blk, run, j0 + j, before);
+    if (steps > 4)
       for (int j = 4; j < 8; ++j) m[j] = run_value<clamp>(blk, run, j0 + j, before);
     if constexpr (std::is_same<Op, StoreU8>::value) {
       // Row i's bytes are bytes [8 i, 8 i + 8) of t: one masked store per row from
       // 8 i bytes before its columns (the masked-off bytes are not accessed).
-      const __m512i t = four ? transposed_bytes<4>(m) : transposed_bytes<8>(m);
+      const __m512i t = steps == 2   ? transposed_bytes<2>(m)
+                        : steps == 4 ? transposed_bytes<4>(m)
+                                     : transposed_bytes<8>(m);
       for (int i = 0; i < 8; ++i) {
         const std::int32_t left = std::min(std::max(run.len[i] - j0, 0), 8);
         const std::uintptr_t at = reinterpret_cast<std::uintptr_t>(rows[i] + run.start[i] + j0) - 8u * unsigned(i);
