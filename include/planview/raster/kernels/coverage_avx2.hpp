@@ -369,24 +369,16 @@ PLANVIEW_ALWAYS_INLINE void fill8(Acc* dst, std::int64_t n, double a, Op op) {
 }
 
 /// Eight consecutive rows of a box, set up together (lanes = rows): the pieces of
-/// each edge k (draw_coverage_rows' clipping and ramp, lane by lane) and
-/// each row's column ranges. The per-row minima, maxima and sums over the pieces
-/// become vertical ones over the four edges, in the same order. No branch depends
-/// on the rows.
+/// each edge k that meets the block (draw_coverage_rows' clipping and ramp, lane by
+/// lane) and each row's column ranges. The per-row minima, maxima and sums over the
+/// pieces become vertical ones over the four edges, in the same order.
 struct CoverageRowBlock {
-  // Per edge k and row i: the piece's ramp; a missing piece (and edge 4, none) has
+  // Per edge k of `present` and row i: the piece's ramp; a row the edge misses has
   // umin = +inf and w = h = kh = +0, whose ramp is +0 everywhere.
-  alignas(64) double umin[5][8], w[5][8], h[5][8], kh[5][8];
+  alignas(64) double umin[4][8], w[4][8], h[4][8], kh[4][8];
   alignas(64) double cmin[8], cmax[8], ib[8], ie[8], height[8];
   unsigned draw = 0;     // bit i: row i draws something
-  unsigned present = 0;  // bit k: edge k meets some row of the block (its fields are +0 elsewhere)
-
-  PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2") PLANVIEW_ALWAYS_INLINE CoverageRowBlock() {
-    _mm512_store_pd(umin[4], _mm512_set1_pd(HUGE_VAL));
-    _mm512_store_pd(w[4], _mm512_setzero_pd());
-    _mm512_store_pd(h[4], _mm512_setzero_pd());
-    _mm512_store_pd(kh[4], _mm512_setzero_pd());
-  }
+  unsigned present = 0;  // bit k: edge k meets some row of the block
 
   PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
   PLANVIEW_ALWAYS_INLINE void setup(const double* vk, const double* uk, const double* slope, const double* ramp,
@@ -409,6 +401,7 @@ struct CoverageRowBlock {
       const __mmask8 valid = _mm512_cmp_pd_mask(hi, lo, _CMP_GT_OQ) & in_block & is_sloped;
       any |= valid;
       present |= unsigned(valid != 0) << k;
+      if (!valid) continue;  // adds +0 everywhere: no run sums it, so its fields stay unset
       const __m512d vkk = _mm512_set1_pd(vk[k]), ukk = _mm512_set1_pd(uk[k]), sk = _mm512_set1_pd(slope[k]);
       const __m512d u_lo = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(lo, _mm512_set1_pd(v_lo[k]), _CMP_EQ_OQ),
                                                 _mm512_add_pd(ukk, _mm512_mul_pd(_mm512_sub_pd(lo, vkk), sk)),
@@ -635,8 +628,8 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   const int down = _mm256_movemask_pd(box.down), sloped = _mm256_movemask_pd(box.sloped);
   const double cbd = double(c_begin), ced = double(c_end);
   CoverageRowBlock blk;
-  // The slots of each side's edges (CoverageBoxLanes), a missing one as edge 4
-  // (which is never present).
+  // The slots of each side's edges (CoverageBoxLanes), a missing one as edge 4,
+  // which is never present.
   int left_slot[4], right_slot[4];
   for (int s = 0; s < box.slots; ++s) {
     left_slot[s] = box.left_edge[s] >= 0 ? box.left_edge[s] : 4;
