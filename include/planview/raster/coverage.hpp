@@ -186,6 +186,28 @@ inline std::size_t cluster_root(std::uint8_t* cluster, std::size_t i) {
   return i;
 }
 
+/// Whether quads a and b are more than `gap` pixels apart: separated along a normal of
+/// one of their edges (the separating axis test for convex quads; a degenerate edge's
+/// NaN normal separates nothing).
+inline bool quads_apart(const CoverageQuad& a, const CoverageQuad& b, double gap) {
+  const CoverageQuad* q[2] = {&a, &b};
+  for (int s = 0; s < 2; ++s)
+    for (int k = 0; k < 2; ++k) {  // edges 0 and 1: a parallelogram's two directions
+      const CoverageQuad& e = *q[s];
+      const double du = e.u[k + 1] - e.u[k], dv = e.v[k + 1] - e.v[k], len = std::sqrt(du * du + dv * dv);
+      const double nu = -dv / len, nv = du / len;
+      double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+      for (int t = 0; t < 2; ++t)
+        for (int c = 0; c < 4; ++c) {
+          const double d = q[t]->u[c] * nu + q[t]->v[c] * nv;
+          lo[t] = std::min(lo[t], d);
+          hi[t] = std::max(hi[t], d);
+        }
+      if (lo[1] - hi[0] > gap || lo[0] - hi[1] > gap) return true;
+    }
+  return false;
+}
+
 inline void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_t q, CoverageSharedRows* shared,
                              std::uint8_t* cluster) {
   double col0[coverage_chunk], col1[coverage_chunk];  // by slot, as shared
@@ -204,6 +226,9 @@ inline void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_
       const std::size_t j = head.keys[b] & 255;
       if (!(col0[j] < col1[i] && col0[i] < col1[j])) continue;
       const CoverageQuad& qb = head.quads[j];
+      // Points of the two within a row strip and 3 columns of each other are at most
+      // sqrt(10) < 4 pixels apart: quads farther apart share no row.
+      if (quads_apart(qa, qb, 4.0)) continue;
       std::int64_t r0 = qb.row_begin, r1 = std::min(qa.row_end, qb.row_end);
       while (r0 < r1 && !rows_meet(qa, qb, r0)) ++r0;
       while (r1 > r0 && !rows_meet(qa, qb, r1 - 1)) --r1;
