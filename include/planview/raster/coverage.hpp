@@ -324,18 +324,10 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
         }
         zero_acc((r1 - r0) * w);
         for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].n = 0;
-        bool first = true;  // the first box stores into the zeroed region, the others combine
         for (std::size_t b = p; b < q; ++b) {
           const std::size_t j = head.keys[b] & 255;
-          if (shared[j].end <= shared[j].begin || cluster_root(cluster, j) != i) continue;
-          if constexpr (Kernels::direct_u8)
-            if (first) {
-              Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c1, acc, w, r0, c0, StoreAcc{},
-                                 extents);
-              first = false;
-              continue;
-            }
-          Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c1, acc, w, r0, c0, op, extents);
+          if (shared[j].end > shared[j].begin && cluster_root(cluster, j) == i)
+            Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c1, acc, w, r0, c0, op, extents);
         }
         store_coverage_tile<Kernels>(channel, width, acc, w, r0, r1, c0, extents);
       }

@@ -239,19 +239,6 @@ struct CombineMax {
   }
 };
 
-/// The write of the first box into a zeroed accumulator: min(1, 0 + a) = max(0, a)
-/// = a for a in (0, 1], what CombineSum and CombineMax would write.
-struct StoreAcc {
-  template <typename Acc>
-  PLANVIEW_ALWAYS_INLINE void operator()(Acc& dst, double a) const {
-    dst = Acc(a);
-  }
-  template <typename Acc>
-  PLANVIEW_ALWAYS_INLINE void fill(Acc* __restrict dst, std::int64_t n, double a) const {
-    for (std::int64_t i = 0; i < n; ++i) dst[i] = Acc(a);
-  }
-};
-
 /// The write of a box that alone reaches its pixels, into a zeroed uint8 output:
 /// round(255 * a), as the uint8 path stores min(1, 0 + a) (or max(0, a)) of a in (0, 1].
 struct StoreU8 {

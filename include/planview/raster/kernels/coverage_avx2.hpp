@@ -313,17 +313,14 @@ PLANVIEW_ALWAYS_INLINE __m512d piece_ramp8(__m512d x, __m512d umin, __m512d w, _
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 PLANVIEW_ALWAYS_INLINE void combine8(Acc* dst, __m512d v, __mmask8 k, Op) {
-  static_assert(std::is_same<Op, CombineSum>::value || std::is_same<Op, CombineMax>::value ||
-                    std::is_same<Op, StoreU8>::value || std::is_same<Op, StoreAcc>::value,
-                "the AVX-512 coverage kernels combine by sum or max, or store");
+  static_assert(
+      std::is_same<Op, CombineSum>::value || std::is_same<Op, CombineMax>::value || std::is_same<Op, StoreU8>::value,
+      "the AVX-512 coverage kernels combine by sum or max, or store uint8");
   if constexpr (std::is_same<Op, StoreU8>::value) {
     static_assert(std::is_same<Acc, std::uint8_t>::value, "StoreU8 writes uint8 pixels");
     const __m256i i = _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(v, _mm512_set1_pd(255.0)), _mm512_set1_pd(0.5)));
     const __m128i bytes = _mm512_cvtepi32_epi8(_mm512_castsi256_si512(i));  // in [0, 255]; lanes 8..15 unused
     _mm512_mask_storeu_epi8(dst, __mmask64(k), _mm512_castsi128_si512(bytes));
-  } else if constexpr (std::is_same<Op, StoreAcc>::value) {
-    static_assert(std::is_same<Acc, double>::value, "StoreAcc writes the double accumulator");
-    _mm512_mask_storeu_pd(dst, k, v);
   } else if constexpr (std::is_same<Acc, double>::value) {
     const __m512d d = _mm512_maskz_loadu_pd(k, dst);
     __m512d r;
