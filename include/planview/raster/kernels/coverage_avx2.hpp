@@ -551,15 +551,17 @@ PLANVIEW_ALWAYS_INLINE __m512d
   return Clamp ? _mm512_min_pd(a, _mm512_set1_pd(1.0)) : a;  // a < 1 ? a : 1
 }
 
-/// Run `run` of every row of block blk, eight columns of each row per step (four
-/// when no row's run is longer): the ramps are evaluated with the rows in the lanes
-/// (piece_ramp8, in ScalarCoverageKernels::partial's order), the values of the
-/// columns are transposed to columns in the lanes, and each row's columns are
+/// Run `run` of every row of block blk, up to eight columns of each row per step (two
+/// or four when no row's run is longer): the ramps are evaluated with the rows in
+/// the lanes (piece_ramp8, in ScalarCoverageKernels::partial's order), the values of
+/// the columns are transposed to columns in the lanes, and each row's columns are
 /// written with one masked operation: StoreU8 stores all of them (a value <= 0
 /// rounds to the zero already there), the others combine where the value is > 0.
+/// Not inlined: one copy serves both runs, which keeps the kernel small in the
+/// instruction caches.
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
-PLANVIEW_ALWAYS_INLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& run, Acc* const* rows, Op op) {
+PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& run, Acc* const* rows, Op op) {
   const __m512d zero = _mm512_setzero_pd();
   __m512d before = run_area(blk, run, 0);
   for (std::int32_t j0 = 0; j0 < run.longest; j0 += 8) {
