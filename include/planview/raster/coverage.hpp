@@ -5,7 +5,9 @@
 // that the box covers; this file validates the inputs (exactly as render_boxes),
 // zeroes the output and combines the boxes of each class: saturating sum (the
 // default) or max. Float and double outputs are written box by box; uint8 outputs
-// (round(255 * coverage)) are accumulated exactly in a small stack tile first.
+// (round(255 * coverage)) are accumulated exactly in a small stack tile first, except,
+// with the AVX-512 kernels, the rows of a box that no other box of its class can
+// reach, which are written straight into the output.
 #pragma once
 
 #include <algorithm>
