@@ -1,7 +1,8 @@
 // libFuzzer target: the box rasterizers on arbitrary grids, boxes, class ids and values.
 // Oracles: no crash, no sanitizer report, nothing written outside the buffer (guard
-// bytes around it), the output untouched when the input is refused, and every SIMD
-// backend bit-identical to render_boxes_reference.
+// bytes around it), the output untouched when the input is refused, every SIMD
+// backend bit-identical to render_boxes_reference, and uint8 coverage bit-identical
+// across backends.
 #include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
@@ -74,6 +75,36 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (!out.untouched()) __builtin_trap();
     }
     out.check_guards();
+  }
+
+  {  // exact coverage, uint8: every backend writes the scalar kernels' bytes (the AVX-512
+     // one draws most rows straight into the output and accumulates only shared rows)
+    const planview::SimdBackend saved = planview::simd_backend();
+    const auto combine = (n & 1) ? planview::CoverageCombine::max : planview::CoverageCombine::sum;
+    Buffer<std::uint8_t> expected(count);
+    bool accepted = true;
+    planview::set_simd_backend(planview::SimdBackend::scalar);
+    try {
+      planview::render_coverage(boxes.data(), classes.data(), n, grid, num_classes, expected.data(), combine);
+    } catch (const std::invalid_argument&) {
+      accepted = false;
+      if (!expected.untouched()) __builtin_trap();
+    }
+    expected.check_guards();
+    for (planview::SimdBackend backend : planview::supported_simd_backends()) {
+      planview::set_simd_backend(backend);
+      Buffer<std::uint8_t> out(count);
+      try {
+        planview::render_coverage(boxes.data(), classes.data(), n, grid, num_classes, out.data(), combine);
+        if (!accepted) __builtin_trap();
+        for (std::size_t i = 0; i < count; ++i)
+          if (out.data()[i] != expected.data()[i]) __builtin_trap();  // bit for bit
+      } catch (const std::invalid_argument&) {
+        if (accepted || !out.untouched()) __builtin_trap();
+      }
+      out.check_guards();
+    }
+    planview::set_simd_backend(saved);
   }
 
   {  // per-box values, uint8

@@ -229,3 +229,31 @@ TEST_CASE(
     }
   }
 }
+
+TEST_CASE("render_coverage uint8: a zero-area sliver across a box does not overwrite it (fuzzer regression)",
+          "[coverage][simd]") {
+  // Found by fuzz_render: a 35 m x 5.6e-241 m sliver over a box of its class. Its
+  // near-horizontal edges have slopes of ~1e243, which the shared-row search must
+  // not trust; before the fix the AVX-512 path drew both boxes straight into the
+  // output and the sliver's zero bytes erased four of the box's pixels.
+  BackendGuard guard;
+  const planview::PlanGridd grid(65, 64, 0.0, 56.0, 0.21875, 464.21875);
+  const std::vector<double> flat = {
+      37.109375,   7.2907847825455236e-304, 47.0,       35.0, 2.63671875, 35.13671875, 15.13671875,
+      0.013671875, 5.6341464741141804e-241, 35.13671875};
+  const std::vector<std::int32_t> classes = {2, 2};
+  const std::size_t size = static_cast<std::size_t>(3 * grid.num_pixels());
+  planview::set_simd_backend(planview::SimdBackend::scalar);
+  std::vector<std::uint8_t> expected(size, 7);
+  planview::render_coverage(flat.data(), classes.data(), 2, grid, 3, expected.data());
+  std::size_t lit = 0;
+  for (std::uint8_t v : expected) lit += v > 0;
+  CHECK(lit > 4);  // the box reaches the grid's bottom rows (13 pixels)
+  for (planview::SimdBackend b : planview::supported_simd_backends()) {
+    planview::set_simd_backend(b);
+    std::vector<std::uint8_t> got(size, 9);
+    planview::render_coverage(flat.data(), classes.data(), 2, grid, 3, got.data());
+    INFO("backend " << planview::simd_backend_name(b));
+    CHECK(same_bytes(got, expected));
+  }
+}

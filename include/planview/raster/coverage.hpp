@@ -157,7 +157,8 @@ struct CoverageSharedRows {
 
 /// Whether quads a and b may write a common pixel of row r: their u extents within
 /// the row strip (over their edges clipped to it), widened by a column on each side
-/// so that the kernels' rounding stays inside.
+/// so that the kernels' rounding stays inside; true whenever an extent is not finite
+/// (slivers with infinite slopes), so that such boxes accumulate.
 inline bool rows_meet(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r) {
   double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
   const double top = double(r), bottom = top + 1;
@@ -170,9 +171,11 @@ inline bool rows_meet(const CoverageQuad& a, const CoverageQuad& b, std::int64_t
       const double from = std::max(v0, top), to = std::min(v1, bottom);
       if (!(from <= to)) continue;
       const double u_from = q.u[k] + (from - q.v[k]) * q.slope[k], u_to = q.u[k] + (to - q.v[k]) * q.slope[k];
+      if (!(std::abs(u_from) <= 1e300 && std::abs(u_to) <= 1e300)) return true;  // 0 * inf, inf: assume they meet
       lo[i] = std::min(lo[i], std::min(u_from, u_to));
       hi[i] = std::max(hi[i], std::max(u_from, u_to));
     }
+    if (!(lo[i] <= hi[i])) return true;  // no extent found in a row both reach: assume they meet
   }
   return std::floor(lo[0]) - 1 < std::ceil(hi[1]) + 1 && std::floor(lo[1]) - 1 < std::ceil(hi[0]) + 1;
 }
@@ -189,14 +192,15 @@ inline std::size_t cluster_root(std::uint8_t* cluster, std::size_t i) {
 }
 
 /// Whether quads a and b are more than `gap` pixels apart: separated along a normal of
-/// one of their edges (the separating axis test for convex quads; a degenerate edge's
-/// NaN normal separates nothing).
+/// one of their edges (the separating axis test for convex quads; degenerate edges give
+/// no axis, and a NaN projection separates nothing).
 inline bool quads_apart(const CoverageQuad& a, const CoverageQuad& b, double gap) {
   const CoverageQuad* q[2] = {&a, &b};
   for (int s = 0; s < 2; ++s)
     for (int k = 0; k < 2; ++k) {  // edges 0 and 1: a parallelogram's two directions
       const CoverageQuad& e = *q[s];
       const double du = e.u[k + 1] - e.u[k], dv = e.v[k + 1] - e.v[k], len = std::sqrt(du * du + dv * dv);
+      if (!(len > 1e-6 && len < 1e150)) continue;  // a degenerate (or huge) edge gives no reliable axis
       const double nu = -dv / len, nv = du / len;
       double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
       for (int t = 0; t < 2; ++t)

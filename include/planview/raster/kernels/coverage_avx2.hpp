@@ -555,8 +555,8 @@ PLANVIEW_ALWAYS_INLINE __m512d
 /// or four when no row's run is longer): the ramps are evaluated with the rows in
 /// the lanes (piece_ramp8, in ScalarCoverageKernels::partial's order), the values of
 /// the columns are transposed to columns in the lanes, and each row's columns are
-/// written with one masked operation: StoreU8 stores all of them (a value <= 0
-/// rounds to the zero already there), the others combine where the value is > 0.
+/// written with one masked operation: StoreU8 stores the nonzero bytes (a value that
+/// rounds to 0 leaves the zero already there), the others combine where the value is > 0.
 /// Not inlined: one copy serves both runs, which keeps the kernel small in the
 /// instruction caches.
 template <typename Acc, typename Op>
@@ -582,10 +582,14 @@ PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& 
       const __m512i t = steps == 2   ? transposed_bytes<2>(m)
                         : steps == 4 ? transposed_bytes<4>(m)
                                      : transposed_bytes<8>(m);
+      // Zero bytes are not written (the output holds zero there already): a sliver whose
+      // coverage rounds to 0 everywhere then writes nothing at all.
+      const __mmask64 nonzero = _mm512_test_epi8_mask(t, t);
       for (int i = 0; i < 8; ++i) {
         const std::int32_t left = std::min(std::max(run.len[i] - j0, 0), 8);
         const std::uintptr_t at = reinterpret_cast<std::uintptr_t>(rows[i] + run.start[i] + j0) - 8u * unsigned(i);
-        _mm512_mask_storeu_epi8(reinterpret_cast<void*>(at), __mmask64(_bzhi_u32(0xFF, unsigned(left))) << (8 * i), t);
+        _mm512_mask_storeu_epi8(reinterpret_cast<void*>(at),
+                                (__mmask64(_bzhi_u32(0xFF, unsigned(left))) << (8 * i)) & nonzero, t);
       }
     } else {
       transpose8x8(m);
@@ -681,11 +685,13 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
       for (int i = 0; i < 8; ++i) {
         const std::int32_t n = std::min(fn[i], 64);
         longer |= fn[i] > 64;
-        _mm512_mask_storeu_epi8(rows[i] + fb[i], _bzhi_u64(~0ull, unsigned(n)), _mm512_set1_epi8(char(fill_byte[i])));
+        const __mmask64 cols = fill_byte[i] ? _bzhi_u64(~0ull, unsigned(n)) : __mmask64(0);  // 0: nothing to write
+        _mm512_mask_storeu_epi8(rows[i] + fb[i], cols, _mm512_set1_epi8(char(fill_byte[i])));
       }
       if (longer)
         for (int i = 0; i < 8; ++i)
-          if (fn[i] > 64) fill8(rows[i] + fb[i] + 64, fn[i] - 64, blk.height[i] < 1 ? blk.height[i] : 1.0, op);
+          if (fn[i] > 64 && fill_byte[i])
+            fill8(rows[i] + fb[i] + 64, fn[i] - 64, blk.height[i] < 1 ? blk.height[i] : 1.0, op);
     } else {
       for (unsigned todo = blk.draw; todo; todo &= todo - 1) {
         const int i = __builtin_ctz(todo);
