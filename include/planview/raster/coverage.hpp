@@ -144,8 +144,9 @@ constexpr std::int64_t coverage_tile_rows = 64;
 /// they accumulate; its other rows are drawn straight into a uint8 output.
 struct CoverageSharedRows {
   std::int64_t begin = 0, end = 0;  // empty when end <= begin
+  bool empty() const { return end <= begin; }
   void add(std::int64_t b, std::int64_t e) {
-    if (end <= begin) {
+    if (empty()) {
       begin = b;
       end = e;
     } else {
@@ -306,35 +307,39 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
       mark_shared_rows(head, p, q, shared, cluster);
       // Each group of boxes that share rows accumulates in one region of acc when its
       // shared rows and columns fit (one draw per box); else its boxes go by tiles.
-      for (std::size_t a = p; a < q; ++a) tiled[head.keys[a] & 255] = false;
+      // group[slot]: the root of the box's group, or none for a box that shares no row.
+      constexpr std::size_t none = coverage_chunk;
+      std::size_t group[coverage_chunk];
       for (std::size_t a = p; a < q; ++a) {
         const std::size_t i = head.keys[a] & 255;
-        if (shared[i].end <= shared[i].begin || cluster_root(cluster, i) != i) continue;
+        group[i] = shared[i].empty() ? none : cluster_root(cluster, i);
+        tiled[i] = false;
+      }
+      for (std::size_t a = p; a < q; ++a) {
+        const std::size_t root = head.keys[a] & 255;
+        if (group[root] != root) continue;  // not a group's root
+        auto for_each_member = [&](auto&& fn) {
+          for (std::size_t b = p; b < q; ++b)
+            if (group[head.keys[b] & 255] == root) fn(head.keys[b] & 255);
+        };
         std::int64_t r0 = height, r1 = 0, c0 = width, c1 = 0;
-        for (std::size_t b = p; b < q; ++b) {
-          const std::size_t j = head.keys[b] & 255;
-          if (shared[j].end <= shared[j].begin || cluster_root(cluster, j) != i) continue;
+        for_each_member([&](std::size_t j) {
           r0 = std::min(r0, shared[j].begin);
           r1 = std::max(r1, shared[j].end);
           // The box's columns widened by one, as in mark_shared_rows, within the grid.
           c0 = std::min(c0, std::int64_t(std::floor(std::max(head.quads[j].umin - 1, 0.0))));
           c1 = std::max(c1, std::int64_t(std::ceil(std::min(head.quads[j].umax + 1, double(width)))));
-        }
+        });
         const std::int64_t w = c1 - c0;
         if (r1 - r0 > coverage_tile_rows || w <= 0 || (r1 - r0) * w > coverage_tile_pixels) {
-          for (std::size_t b = p; b < q; ++b) {
-            const std::size_t j = head.keys[b] & 255;
-            if (shared[j].end > shared[j].begin && cluster_root(cluster, j) == i) tiled[j] = any_tiled = true;
-          }
+          for_each_member([&](std::size_t j) { tiled[j] = any_tiled = true; });
           continue;
         }
         zero_acc((r1 - r0) * w);
         for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].n = 0;
-        for (std::size_t b = p; b < q; ++b) {
-          const std::size_t j = head.keys[b] & 255;
-          if (shared[j].end > shared[j].begin && cluster_root(cluster, j) == i)
-            Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c1, acc, w, r0, c0, op, extents);
-        }
+        for_each_member([&](std::size_t j) {
+          Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c1, acc, w, r0, c0, op, extents);
+        });
         store_coverage_tile<Kernels>(channel, width, acc, w, r0, r1, c0, extents);
       }
     }
@@ -386,7 +391,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
         for (std::size_t a = p; a < q; ++a) {
           const CoverageQuad& quad = head.quad(a);
           const CoverageSharedRows& s = shared[head.keys[a] & 255];
-          if (s.end <= s.begin) {
+          if (s.empty()) {
             Kernels::draw_rows(quad, quad.row_begin, quad.row_end, 0, width, channel, width, 0, 0, StoreU8{});
           } else {
             Kernels::draw_rows(quad, quad.row_begin, s.begin, 0, width, channel, width, 0, 0, StoreU8{});

@@ -159,10 +159,10 @@ struct CoverageBoxLanes {
 
 /// One row of a box: its pieces lane by lane (draw_coverage_rows' clipping, with the
 /// scalar code's operations: max/min for its ternaries), and the row's column ranges.
-/// An edge that misses the row becomes a piece of height +0 with c0 = c1 = +inf,
-/// which adds +0 to every column.
+/// An edge that misses the row becomes a piece of height +0 with umin = +inf and
+/// w = kh = +0, which adds +0 to every column.
 struct CoverageRowLanes {
-  __m256d h, umin, umax, c0, c1, w, kh, valid, valid_down, valid_up;
+  __m256d h, umin, w, kh;
   std::int64_t cmin, cmax, ib, ie;  // partial columns [cmin, ib) and [ie, cmax); [ib, ie) full
   double height;
 
@@ -174,24 +174,21 @@ struct CoverageRowLanes {
     const __m256d top = _mm256_set1_pd(double(r)), bottom = _mm256_add_pd(top, one);
     const __m256d lo = _mm256_max_pd(e.v_lo, top);     // v_lo > top ? v_lo : top
     const __m256d hi = _mm256_min_pd(e.v_hi, bottom);  // v_hi < bottom ? v_hi : bottom
-    valid = _mm256_and_pd(e.sloped, _mm256_cmp_pd(hi, lo, _CMP_GT_OQ));
+    const __m256d valid = _mm256_and_pd(e.sloped, _mm256_cmp_pd(hi, lo, _CMP_GT_OQ));
     if (_mm256_movemask_pd(valid) == 0) return false;
     const __m256d u_lo = _mm256_blendv_pd(_mm256_add_pd(e.uk, _mm256_mul_pd(_mm256_sub_pd(lo, e.vk), e.slope)),
                                           e.u_at_lo, _mm256_cmp_pd(lo, e.v_lo, _CMP_EQ_OQ));
     const __m256d u_hi = _mm256_blendv_pd(_mm256_add_pd(e.uk, _mm256_mul_pd(_mm256_sub_pd(hi, e.vk), e.slope)),
                                           e.u_at_hi, _mm256_cmp_pd(hi, e.v_hi, _CMP_EQ_OQ));
     h = _mm256_and_pd(_mm256_blendv_pd(_mm256_sub_pd(lo, hi), _mm256_sub_pd(hi, lo), e.down), valid);
-    umin = _mm256_min_pd(u_lo, u_hi);  // u_lo < u_hi ? u_lo : u_hi
-    umax = _mm256_max_pd(u_hi, u_lo);  // u_lo < u_hi ? u_hi : u_lo
+    umin = _mm256_min_pd(u_lo, u_hi);                // u_lo < u_hi ? u_lo : u_hi
+    const __m256d umax = _mm256_max_pd(u_hi, u_lo);  // u_lo < u_hi ? u_hi : u_lo
     const __m256d lo_u = _mm256_blendv_pd(cb, _mm256_min_pd(umin, ce), _mm256_cmp_pd(umin, cb, _CMP_GT_OQ));
     const __m256d hi_u = _mm256_blendv_pd(cb, _mm256_min_pd(umax, ce), _mm256_cmp_pd(umax, cb, _CMP_GT_OQ));
     const __m256d c0r = _mm256_round_pd(lo_u, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);     // >= 0: floor
     const __m256d c1r = _mm256_round_pd(hi_u, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);  // ceil
-    c0 = _mm256_blendv_pd(inf, c0r, valid);
-    c1 = _mm256_blendv_pd(inf, c1r, valid);
-    valid_down = _mm256_and_pd(valid, e.down);
-    valid_up = _mm256_andnot_pd(e.down, valid);
-    cmin = std::int64_t(std::min(ced, lane_min(c0)));
+    const __m256d valid_down = _mm256_and_pd(valid, e.down), valid_up = _mm256_andnot_pd(e.down, valid);
+    cmin = std::int64_t(std::min(ced, lane_min(_mm256_blendv_pd(inf, c0r, valid))));
     cmax = std::int64_t(std::max(cbd, lane_max(_mm256_blendv_pd(ninf, c1r, valid))));
     if (cmin >= cmax) return false;
     const std::int64_t full_begin = std::int64_t(std::max(cbd, lane_max(_mm256_blendv_pd(ninf, c1r, valid_down))));
