@@ -403,8 +403,9 @@ struct CoverageRowBlock {
       const __m512d u_hi = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(hi, _mm512_set1_pd(v_hi[k]), _CMP_EQ_OQ),
                                                 _mm512_add_pd(ukk, _mm512_mul_pd(_mm512_sub_pd(hi, vkk), sk)),
                                                 _mm512_set1_pd(u_at_hi[k]));
+      // down ? hi - lo : lo - hi, as (hi - lo) * +-1 (the same bits: hi > lo where valid).
       const __m512d hk =
-          _mm512_maskz_mov_pd(valid, _mm512_mask_blend_pd(is_down, _mm512_sub_pd(lo, hi), _mm512_sub_pd(hi, lo)));
+          _mm512_maskz_mul_pd(valid, _mm512_sub_pd(hi, lo), _mm512_mask_blend_pd(is_down, _mm512_set1_pd(-1.0), one));
       const __m512d mn = _mm512_min_pd(u_lo, u_hi), mx = _mm512_max_pd(u_hi, u_lo);
       // floor and ceil of the extent; the clamp to [cb, ce] that the scalar code applies
       // first is applied to the minima and maxima below (the same integers: cb, ce are).
@@ -627,7 +628,7 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   _mm256_store_pd(u_at_hi, box.u_at_hi);
   const int down = _mm256_movemask_pd(box.down), sloped = _mm256_movemask_pd(box.sloped);
   const double cbd = double(c_begin), ced = double(c_end);
-  CoverageRowBlock blk;
+  CoverageRowBlock blocks[2];  // this block and the next, set up one block ahead
   // The slots of each side's edges (CoverageBoxLanes), a missing one as edge 4,
   // which is never present.
   int left_slot[4], right_slot[4];
@@ -640,9 +641,17 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   left.base = _mm512_setzero_pd();
   Acc* rows[8];
   alignas(64) std::uint8_t fill_byte[64];
-  for (std::int64_t r0 = r_begin; r0 < r_end; r0 += 8) {
+  blocks[0].setup(vk, uk, slope, ramp, v_lo, v_hi, u_at_lo, u_at_hi, down, sloped, r_begin,
+                  int(std::min<std::int64_t>(8, r_end - r_begin)), cbd, ced);
+  int current = 0;
+  for (std::int64_t r0 = r_begin; r0 < r_end; r0 += 8, current ^= 1) {
     const int n_rows = int(std::min<std::int64_t>(8, r_end - r0));
-    blk.setup(vk, uk, slope, ramp, v_lo, v_hi, u_at_lo, u_at_hi, down, sloped, r0, n_rows, cbd, ced);
+    // The next block's setup comes first: independent of this block's runs, it fills
+    // their latencies.
+    if (r0 + 8 < r_end)
+      blocks[current ^ 1].setup(vk, uk, slope, ramp, v_lo, v_hi, u_at_lo, u_at_hi, down, sloped, r0 + 8,
+                                int(std::min<std::int64_t>(8, r_end - r0 - 8)), cbd, ced);
+    const CoverageRowBlock& blk = blocks[current];
     if (!blk.draw) continue;
     const __mmask8 draw = __mmask8(blk.draw);
     const __m512d cmin = _mm512_load_pd(blk.cmin), cmax = _mm512_load_pd(blk.cmax);
