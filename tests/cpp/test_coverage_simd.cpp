@@ -4,6 +4,7 @@
 // the grid, axis-aligned and nearly aligned yaws): through render_coverage under every
 // supported backend (set_simd_backend), and the AVX2 and AVX-512 kernels directly for
 // float and double outputs too (which the dispatcher leaves to the scalar kernels).
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -140,6 +141,50 @@ TEST_CASE("coverage: the AVX2 box setup gives the scalar setup's quads bit for b
   }
   CHECK(differing == 0);
   CHECK(drawn > 2000);  // most boxes reach their grids
+}
+
+TEMPLATE_TEST_CASE("coverage: the four-box AVX2 setup gives the scalar setup's quads bit for bit", "[coverage][simd]",
+                   float, double) {
+  if (!planview::simd_backend_supported(planview::SimdBackend::avx2)) return;
+  using T = TestType;
+  std::mt19937_64 rng(20261213);
+  int differing = 0, drawn = 0, total = 0;
+  for (int t = 0; t < 1500; ++t) {
+    const planview::PlanGrid<T> grid = random_grid<T>(rng, 96);
+    const planview::detail::CoverageGrid g(grid);
+    T flat[4][5];
+    for (auto& row : flat) {
+      const planview::Box<T> b = random_box<T>(rng, grid);
+      T box[5] = {b.x, b.y, b.yaw, b.length, b.width};
+      switch (rng() % 8) {
+        case 0:  // |yaw| beyond fast_sincos's range: the lane is redone by the scalar setup
+          box[2] = T(rng() % 2 ? 3e6 : -1e7);
+          break;
+        case 1:  // far outside the grid
+          box[0] = T(grid.x1 + 1e3 * (grid.x1 - grid.x0));
+          break;
+        default:
+          break;
+      }
+      std::copy(box, box + 5, row);
+    }
+    const T* rows[4] = {flat[0], flat[1], flat[2], flat[3]};
+    planview::detail::CoverageQuad got[4];
+    for (auto& q : got) std::memset(static_cast<void*>(&q), 0x5A, sizeof q);  // no field left unset
+    planview::detail::avx2::setup_coverage_quads4(rows, g, got);
+    for (int i = 0; i < 4; ++i) {
+      const planview::detail::CoverageQuad want = planview::detail::setup_coverage_quad(
+          planview::Box<T>{flat[i][0], flat[i][1], flat[i][2], flat[i][3], flat[i][4]}, g);
+      ++total;
+      drawn += !want.empty();
+      if (std::memcmp(&want, &got[i], sizeof want) != 0) {
+        ++differing;
+        UNSCOPED_INFO("group " << t << " lane " << i << " " << describe(grid));
+      }
+    }
+  }
+  CHECK(differing == 0);
+  CHECK(drawn > total / 2);  // most boxes reach their grids
 }
 
 TEMPLATE_TEST_CASE("coverage: the AVX-512 kernels match the scalar kernels bit for bit", "[coverage][simd]",

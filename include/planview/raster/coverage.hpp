@@ -54,22 +54,40 @@ struct CoverageHead {
   std::size_t size = 0;                // non-empty boxes in keys
   std::size_t head = 0;                // boxes looked at, min(n, coverage_chunk)
 
-  /// Sets up the boxes with Kernels::setup_quad (the same quads for every kernel set).
+  /// Sets up the boxes with Kernels::setup_quads4, four at a time, and
+  /// Kernels::setup_quad (the same quads for every kernel set).
   template <typename Kernels, typename T, typename Class>
   CoverageHead(Kernels, const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
                const CoverageGrid& g) {
     head = n < coverage_chunk ? n : coverage_chunk;
-    for (std::size_t k = 0; k < head; ++k) {
+    std::size_t k = 0;
+    // Four quads are set up in place at quads[size, size + 4) (size <= k: they fit),
+    // then the non-empty ones move down over the empty ones.
+    for (; k + 4 <= head; k += 4) {
+      const T* rows[4];
+      for (std::size_t j = 0; j < 4; ++j) rows[j] = boxes_n5 + 5 * frame_box(order, k + j);
+      const std::size_t first = size;
+      Kernels::setup_quads4(rows, g, quads + first);
+      for (std::size_t j = 0; j < 4; ++j) keep(first + j, classes[frame_box(order, k + j)]);
+    }
+    for (; k < head; ++k) {
       const std::size_t i = frame_box(order, k);
-      const CoverageQuad q = Kernels::setup_quad(coverage_box_at(boxes_n5, i), g);
-      if (q.empty()) continue;
-      quads[size] = q;
-      keys[size] = (std::uint64_t(classes[i]) << 40) | (std::uint64_t(q.row_begin) << 8) | size;
-      ++size;
+      quads[size] = Kernels::setup_quad(coverage_box_at(boxes_n5, i), g);
+      keep(size, classes[i]);
     }
     std::sort(keys, keys + size);
   }
   const CoverageQuad& quad(std::size_t k) const { return quads[keys[k] & 255]; }
+
+ private:
+  /// Appends quads[slot] (slot >= size) of class c unless it is empty.
+  template <typename Class>
+  void keep(std::size_t slot, Class c) {
+    if (quads[slot].empty()) return;
+    if (slot != size) quads[size] = quads[slot];
+    keys[size] = (std::uint64_t(c) << 40) | (std::uint64_t(quads[size].row_begin) << 8) | size;
+    ++size;
+  }
 };
 
 /// Sweeps the head boxes of one class over row tiles: keys [p, q) hold the class;

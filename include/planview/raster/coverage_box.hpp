@@ -260,6 +260,12 @@ struct ScalarCoverageKernels {
   static CoverageQuad setup_quad(const Box<T>& box, const CoverageGrid& g) {
     return setup_coverage_quad(box, g);
   }
+  /// setup_quad for the four boxes rows[0..4) (5 scalars each) into q[0..4).
+  template <typename T>
+  static void setup_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {
+    for (int i = 0; i < 4; ++i)
+      q[i] = setup_coverage_quad(Box<T>{rows[i][0], rows[i][1], rows[i][2], rows[i][3], rows[i][4]}, g);
+  }
   /// The exact coverage of the columns [from, to) of one row whose pieces are
   /// p[0, np), combined into row[c] with op where it is > 0: start + (A(c + 1) -
   /// A(c)), A(x) summing from 0 piece_ramp of each piece of the given side (side > 0:

@@ -26,6 +26,7 @@
 #include <type_traits>
 
 #include "planview/raster/coverage_box.hpp"
+#include "planview/raster/kernels/setup_avx2.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
 
@@ -122,6 +123,108 @@ CoverageQuad setup_coverage_quad(const Box<T>& box, const CoverageGrid& g) {
   CoverageFrame f;
   if (coverage_frame(box, g, f)) avx2::coverage_corners(f, g, q);  // qualified: not detail:: by ADL
   return q;
+}
+
+/// The 4 x 4 matrix whose rows are m[0..4), transposed into out[0..4) (4 doubles
+/// each, unaligned): out[i][k] = lane i of m[k].
+PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE void store_transposed(const __m256d* m, double* const out[4]) {
+  const __m256d t0 = _mm256_unpacklo_pd(m[0], m[1]), t1 = _mm256_unpackhi_pd(m[0], m[1]);
+  const __m256d t2 = _mm256_unpacklo_pd(m[2], m[3]), t3 = _mm256_unpackhi_pd(m[2], m[3]);
+  _mm256_storeu_pd(out[0], _mm256_permute2f128_pd(t0, t2, 0x20));
+  _mm256_storeu_pd(out[1], _mm256_permute2f128_pd(t1, t3, 0x20));
+  _mm256_storeu_pd(out[2], _mm256_permute2f128_pd(t0, t2, 0x31));
+  _mm256_storeu_pd(out[3], _mm256_permute2f128_pd(t1, t3, 0x31));
+}
+
+/// setup_coverage_quad for the four boxes rows[0..4) (5 scalars each) into q[0..4),
+/// with the boxes in the lanes: coverage_frame and coverage_corners operation for
+/// operation (fast_sincos4; the bounds as the scalar code's running min and max), so
+/// every quad is the scalar one bit for bit. Lanes the vector code cannot finish that
+/// way (|yaw| >= 2^19 pi/2, or a box cut down to the grid's disc) are redone by the
+/// scalar setup_coverage_quad.
+template <typename T>
+PLANVIEW_TARGET("avx2")
+void setup_coverage_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {
+  __m256d in[5];
+  for (int j = 0; j < 5; ++j)
+    in[j] = _mm256_set_pd(double(rows[3][j]), double(rows[2][j]), double(rows[1][j]), double(rows[0][j]));
+  const __m256d x = in[0], y = in[1], yaw = in[2], half = set(0.5);
+  const __m256d hw = mul(in[4], half), hl = mul(in[3], half);  // x * 0.5 == x / 2 exactly
+  // coverage_frame: the bounding circle, then the disc.
+  const __m256d radius = add(hw, hl);
+  const __m256d in_circle = all4(gt(add(x, radius), set(g.x0)), lt(sub(x, radius), set(g.x1)),
+                                 gt(add(y, radius), set(g.y0)), lt(sub(y, radius), set(g.y1)));
+  const int circle_bits = _mm256_movemask_pd(in_circle);
+  if (circle_bits == 0) {
+    for (int i = 0; i < 4; ++i) q[i] = CoverageQuad{};
+    return;
+  }
+  __m256d sn, cs;
+  const __m256d huge = fast_sincos4(yaw, sn, cs);
+  const __m256d dx = sub(x, set(0.5 * (g.x0 + g.x1))), dy = sub(y, set(0.5 * (g.y0 + g.y1))), disc = set(g.disc);
+  const __m256d s_c = add(mul(cs, dx), mul(sn, dy)), t_c = add(mul(neg(sn), dx), mul(cs, dy));
+  const __m256d cut = _mm256_or_pd(gt(add(abs(s_c), hw), disc), gt(add(abs(t_c), hl), disc));
+  const int special_bits = _mm256_movemask_pd(_mm256_or_pd(huge, cut));
+  // coverage_corners: corner k at (a[k], b[k]) in the box's frame.
+  const __m256d sx = set(g.sx), sy = set(g.sy);
+  const __m256d uc = _mm256_div_pd(sub(x, set(g.x0)), sx), vc = _mm256_div_pd(sub(set(g.y1), y), sy);
+  const __m256d a[4] = {hw, neg(hw), neg(hw), hw}, b[4] = {hl, hl, neg(hl), neg(hl)};
+  __m256d u[4], v[4];
+  for (int k = 0; k < 4; ++k) {
+    u[k] = add(uc, _mm256_div_pd(sub(mul(cs, a[k]), mul(sn, b[k])), sx));
+    v[k] = sub(vc, _mm256_div_pd(add(mul(sn, a[k]), mul(cs, b[k])), sy));
+  }
+  // std::min(m, u) is u < m ? u : m, as _mm256_min_pd(u, m); std::max likewise.
+  __m256d umin = u[0], umax = u[0], vmin = v[0], vmax = v[0];
+  for (int k = 1; k < 4; ++k) {
+    umin = _mm256_min_pd(u[k], umin);
+    umax = _mm256_max_pd(u[k], umax);
+    vmin = _mm256_min_pd(v[k], vmin);
+    vmax = _mm256_max_pd(v[k], vmax);
+  }
+  const __m256d zero = _mm256_setzero_pd();
+  const int inside_bits =
+      _mm256_movemask_pd(all4(gt(umax, zero), lt(umin, set(g.columns)), gt(vmax, zero), lt(vmin, set(g.rows))));
+  __m256d slope[4], ramp[4];
+  for (int k = 0; k < 4; ++k) {
+    const int n = (k + 1) & 3;
+    const __m256d dv = sub(v[n], v[k]);
+    slope[k] = _mm256_and_pd(_mm256_div_pd(sub(u[n], u[k]), dv), _mm256_cmp_pd(dv, zero, _CMP_NEQ_UQ));
+    const __m256d steep = abs(slope[k]);
+    const __m256d sign = pick(gt(dv, zero), half, set(-0.5));
+    ramp[k] = _mm256_and_pd(_mm256_div_pd(sign, steep), gt(steep, set(coverage_min_slope)));
+  }
+  double* const us[4] = {q[0].u, q[1].u, q[2].u, q[3].u};
+  double* const vs[4] = {q[0].v, q[1].v, q[2].v, q[3].v};
+  double* const slopes[4] = {q[0].slope, q[1].slope, q[2].slope, q[3].slope};
+  double* const ramps[4] = {q[0].ramp, q[1].ramp, q[2].ramp, q[3].ramp};
+  store_transposed(u, us);
+  store_transposed(v, vs);
+  store_transposed(slope, slopes);
+  store_transposed(ramp, ramps);
+  alignas(32) double lo_u[4], hi_u[4], lo_v[4], hi_v[4];
+  _mm256_store_pd(lo_u, umin);
+  _mm256_store_pd(hi_u, umax);
+  _mm256_store_pd(lo_v, vmin);
+  _mm256_store_pd(hi_v, vmax);
+  for (int i = 0; i < 4; ++i) {
+    CoverageQuad& o = q[i];
+    if (!(circle_bits >> i & 1)) {
+      o = CoverageQuad{};
+    } else if (special_bits >> i & 1) {
+      o = detail::setup_coverage_quad(Box<T>{rows[i][0], rows[i][1], rows[i][2], rows[i][3], rows[i][4]}, g);
+    } else {
+      o.umin = lo_u[i];
+      o.umax = hi_u[i];
+      if (inside_bits >> i & 1) {
+        o.row_begin = lo_v[i] > 0 ? floor_nonnegative(lo_v[i]) : 0;
+        o.row_end = ceil_nonnegative_d(hi_v[i] < g.rows ? hi_v[i] : g.rows);
+      } else {  // as coverage_corners leaves it: corners and bounds, no edges, no rows
+        for (int k = 0; k < 4; ++k) o.slope[k] = o.ramp[k] = 0;
+        o.row_begin = o.row_end = 0;
+      }
+    }
+  }
 }
 
 /// A box's edges in the four lanes (edge k from corner k to corner k + 1 in lane
@@ -779,6 +882,10 @@ struct Avx512CoverageKernels {
   static CoverageQuad setup_quad(const Box<T>& box, const CoverageGrid& g) {
     return avx2::setup_coverage_quad(box, g);
   }
+  template <typename T>
+  static void setup_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {
+    avx2::setup_coverage_quads4(rows, g, q);
+  }
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
@@ -797,6 +904,10 @@ struct Avx2CoverageKernels {
   template <typename T>
   static CoverageQuad setup_quad(const Box<T>& box, const CoverageGrid& g) {
     return avx2::setup_coverage_quad(box, g);
+  }
+  template <typename T>
+  static void setup_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {
+    avx2::setup_coverage_quads4(rows, g, q);
   }
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,

@@ -42,22 +42,14 @@ PLANVIEW_AVX2_INLINE __m256d all4(__m256d a, __m256d b, __m256d c, __m256d d) {
 }
 #undef PLANVIEW_AVX2_INLINE
 
-/// Sets up the four boxes rows[0..4) (5 doubles each) into out[0..4).
-PLANVIEW_TARGET("avx2")
-inline void setup_four(const double* const rows[4], const GridSetup<double>& g, BoxSpans<double>* out) {
-  __m256d in[5];
-  for (int j = 0; j < 5; ++j) in[j] = _mm256_set_pd(rows[3][j], rows[2][j], rows[1][j], rows[0][j]);
-  const __m256d x = in[0], y = in[1], yaw = in[2], length = in[3], width = in[4];
+/// fast_sincos (detail/sincos.hpp) in the four lanes, operation for operation, so each
+/// lane is bit-identical to it; returns the lanes it cannot do that way (|yaw| >=
+/// 2^19 pi/2, where fast_sincos uses libm, or NaN), which hold sin 0 and cos 0 and
+/// must be redone by the scalar code.
+PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE __m256d fast_sincos4(__m256d yaw, __m256d& sn, __m256d& cs) {
   const __m256d zero = _mm256_setzero_pd(), one = set(1.0), half = set(0.5);
-  const __m256d hw = mul(width, half), hl = mul(length, half);  // x * 0.5 == x / 2 exactly
-  const __m256d radius = add(hw, hl);
-  const __m256d x0 = set(g.x0), x1 = set(g.x1), y0 = set(g.y0), y1 = set(g.y1);
-  const __m256d in_circle =
-      all4(ge(add(x, radius), x0), le(sub(x, radius), x1), ge(add(y, radius), y0), le(sub(y, radius), y1));
-
-  // fast_sincos
   const __m256d huge = _mm256_xor_pd(lt(abs(yaw), set(823549.6)), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
-  const __m256d t = pick(huge, zero, yaw);
+  const __m256d t = pick(huge, _mm256_setzero_pd(), yaw);
   const __m128i ki =
       _mm256_cvttpd_epi32(add(mul(t, set(6.36619772367581382433e-01)), pick(lt(t, zero), neg(half), half)));
   const __m256d k = _mm256_cvtepi32_pd(ki);
@@ -80,8 +72,26 @@ inline void setup_four(const double* const rows[4], const GridSetup<double>& g, 
   const __m256d q1 = _mm256_castsi256_pd(_mm256_cmpeq_epi64(quadrant, _mm256_set1_epi64x(1)));
   const __m256d q2 = _mm256_castsi256_pd(_mm256_cmpeq_epi64(quadrant, _mm256_set1_epi64x(2)));
   const __m256d q3 = _mm256_castsi256_pd(_mm256_cmpeq_epi64(quadrant, _mm256_set1_epi64x(3)));
-  const __m256d sn = pick(q1, cp, pick(q2, neg(sp), pick(q3, neg(cp), sp)));
-  const __m256d cs = pick(q1, neg(sp), pick(q2, neg(cp), pick(q3, sp, cp)));
+  sn = pick(q1, cp, pick(q2, neg(sp), pick(q3, neg(cp), sp)));
+  cs = pick(q1, neg(sp), pick(q2, neg(cp), pick(q3, sp, cp)));
+  return huge;
+}
+
+/// Sets up the four boxes rows[0..4) (5 doubles each) into out[0..4).
+PLANVIEW_TARGET("avx2")
+inline void setup_four(const double* const rows[4], const GridSetup<double>& g, BoxSpans<double>* out) {
+  __m256d in[5];
+  for (int j = 0; j < 5; ++j) in[j] = _mm256_set_pd(rows[3][j], rows[2][j], rows[1][j], rows[0][j]);
+  const __m256d x = in[0], y = in[1], yaw = in[2], length = in[3], width = in[4];
+  const __m256d zero = _mm256_setzero_pd(), one = set(1.0), half = set(0.5);
+  const __m256d hw = mul(width, half), hl = mul(length, half);  // x * 0.5 == x / 2 exactly
+  const __m256d radius = add(hw, hl);
+  const __m256d x0 = set(g.x0), x1 = set(g.x1), y0 = set(g.y0), y1 = set(g.y1);
+  const __m256d in_circle =
+      all4(ge(add(x, radius), x0), le(sub(x, radius), x1), ge(add(y, radius), y0), le(sub(y, radius), y1));
+
+  __m256d sn, cs;
+  const __m256d huge = fast_sincos4(yaw, sn, cs);
 
   const __m256d extent_y = add(mul(abs(sn), hw), mul(abs(cs), hl));
   const __m256d extent_x = add(mul(abs(cs), hw), mul(abs(sn), hl));
