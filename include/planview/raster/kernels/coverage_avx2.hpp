@@ -1,12 +1,12 @@
 // SIMD kernels of the coverage path. AVX2: a box's rows with its four edges in the
 // four lanes (coverage_box.hpp's draw_coverage_rows, without branching on which
-// edges a row meets) and its partial columns four at a time. AVX-512: eight rows of a
-// box set up at once, a row's left and right runs of partial columns in one
-// eight-lane vector, masked loads and stores instead of branches on the runs'
-// lengths, and the boxes that share no pixel with another of their class written
-// straight into uint8 outputs (StoreU8). Both convert the accumulator to uint8 eight
-// or sixteen pixels at a time. They evaluate the scalar kernels' formulas
-// (ScalarCoverageKernels, piece_partial) lane by lane with the same operations in the
+// edges a row meets), its partial columns four at a time, and the box setup four
+// boxes at a time. AVX-512: eight rows of a box set up at once (lanes = rows), their
+// runs of partial columns evaluated with the rows in the lanes and written with one
+// masked store per row, and the boxes that share no pixel with another of their class
+// written straight into uint8 outputs (StoreU8). Both convert the accumulator to uint8
+// eight or sixteen pixels at a time. They evaluate the scalar kernels' formulas
+// (ScalarCoverageKernels, piece_ramp) lane by lane with the same operations in the
 // same order (no FMA; min/max where the scalar code has the equivalent ternaries), so
 // the output is bit-identical. Compiled with target attributes, never with -mavx2 for
 // the whole translation unit; coverage.hpp calls them only on CPUs that have the
@@ -564,31 +564,28 @@ PLANVIEW_ALWAYS_INLINE void transpose8x8(__m512d (&m)[8]) {
   m[7] = _mm512_shuffle_f64x2(s3, s7, 0xDD);
 }
 
-/// Steps (two, four or eight; the others count as zero) of eight lanes of doubles in
-/// [0, 1] to bytes round(255 x) (as x * 255 + 0.5, truncated), transposed: byte
-/// 8 i + j of the result is lane i of step j.
+/// Steps (one to eight) of eight lanes of doubles x to bytes round(255 x) (as x * 255 +
+/// 0.5 truncated; 0 for x <= 0), transposed: byte 8 i + j of the result is lane i of
+/// step j (0 past Steps), so the 64 bits of lane i are row i's bytes. No shuffles:
+/// each step is floored into the low bits of a double (adding 2^52, rounding down:
+/// the truncation, the value being >= 0) and shifted into its byte of the lane.
 template <int Steps>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
-PLANVIEW_ALWAYS_INLINE __m512i transposed_bytes(const __m512d* m) {
-  static_assert(Steps == 2 || Steps == 4 || Steps == 8, "two, four or eight steps (the others are zero)");
-  const __m512d scale = _mm512_set1_pd(255.0), half = _mm512_set1_pd(0.5);
-  __m128i pairs[4] = {_mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128()};
-  for (int p = 0; p < Steps / 2; ++p) {
-    const __m256i a = _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(m[2 * p], scale), half));
-    const __m256i b = _mm512_cvttpd_epi32(_mm512_add_pd(_mm512_mul_pd(m[2 * p + 1], scale), half));
-    pairs[p] = _mm512_cvtepi32_epi8(_mm512_inserti64x4(_mm512_castsi256_si512(a), b, 1));  // in [0, 255]
+PLANVIEW_ALWAYS_INLINE __m512i packed_bytes(const __m512d* m) {
+  static_assert(Steps >= 1 && Steps <= 8, "one to eight steps");
+  const __m512d scale = _mm512_set1_pd(255.0), half = _mm512_set1_pd(0.5), zero = _mm512_setzero_pd();
+  const __m512d magic = _mm512_set1_pd(4503599627370496.0);  // 2^52: its ulp is 1
+  const __m512i low = _mm512_set1_epi64(0xFF);
+  __m512i t = _mm512_setzero_si512();
+  for (int j = 0; j < Steps; ++j) {
+    const __m512d d = _mm512_max_pd(_mm512_add_pd(_mm512_mul_pd(m[j], scale), half), zero);  // in [0, 256)
+    const __m512i bits = _mm512_castpd_si512(
+        _mm512_add_round_pd(d, magic, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));  // 2^52 + floor(d)
+    // t |= (bits & 0xFF) << 8 j, as t | (bits << 8 j & 0xFF << 8 j)
+    t = _mm512_ternarylogic_epi64(t, _mm512_slli_epi64(bits, unsigned(8 * j)), _mm512_slli_epi64(low, unsigned(8 * j)),
+                                  0xF8);  // a | (b & c)
   }
-  __m512i s = _mm512_castsi128_si512(pairs[0]);
-  s = _mm512_inserti32x4(s, pairs[1], 1);
-  s = _mm512_inserti32x4(s, pairs[2], 2);
-  s = _mm512_inserti32x4(s, pairs[3], 3);  // byte 8 j + i: step j, lane i
-  // Swap the index's bit groups (i0 i1 i2) and (j0 j1 j2): within each 16-byte
-  // lane, byte q takes byte (q3 | q1 << 1 | q2 << 2 | q0 << 3), which puts j0 in
-  // bit 0; then word x takes word (x3 | x4 << 1 | x2 << 2 | x0 << 3 | x1 << 4).
-  const __m512i in_lanes = _mm512_set4_epi32(0x0F070D05, 0x0B030901, 0x0E060C04, 0x0A020800);
-  const __m512i words = _mm512_set_epi16(31, 23, 15, 7, 27, 19, 11, 3, 30, 22, 14, 6, 26, 18, 10, 2, 29, 21, 13, 5, 25,
-                                         17, 9, 1, 28, 20, 12, 4, 24, 16, 8, 0);
-  return _mm512_permutexvar_epi16(words, _mm512_shuffle_epi8(s, in_lanes));
+  return t;
 }
 
 /// One run of partial columns in each row of a block (lanes = rows): row i's run
@@ -654,10 +651,11 @@ PLANVIEW_ALWAYS_INLINE __m512d
 
 /// Run `run` of every row of block blk, up to eight columns of each row per step (two
 /// or four when no row's run is longer): the ramps are evaluated with the rows in
-/// the lanes (piece_ramp8, in ScalarCoverageKernels::partial's order), the values of
-/// the columns are transposed to columns in the lanes, and each row's columns are
-/// written with one masked operation: StoreU8 stores the nonzero bytes (a value that
-/// rounds to 0 leaves the zero already there), the others combine where the value is > 0.
+/// the lanes (piece_ramp8, in ScalarCoverageKernels::partial's order), the values are
+/// brought to one row per lane (packed_bytes for StoreU8, transpose8x8 for the
+/// others), and each row's columns are written with one masked operation: StoreU8
+/// stores the nonzero bytes (a value that rounds to 0 leaves the zero already there),
+/// the others combine where the value is > 0.
 /// Not inlined: one copy serves both runs, which keeps the kernel small in the
 /// instruction caches.
 template <typename Acc, typename Op>
@@ -680,9 +678,7 @@ PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& 
     if constexpr (std::is_same<Op, StoreU8>::value) {
       // Row i's bytes are bytes [8 i, 8 i + 8) of t: one masked store per row from
       // 8 i bytes before its columns (the masked-off bytes are not accessed).
-      const __m512i t = steps == 2   ? transposed_bytes<2>(m)
-                        : steps == 4 ? transposed_bytes<4>(m)
-                                     : transposed_bytes<8>(m);
+      const __m512i t = steps == 2 ? packed_bytes<2>(m) : steps == 4 ? packed_bytes<4>(m) : packed_bytes<8>(m);
       // Zero bytes are not written (the output holds zero there already): a sliver whose
       // coverage rounds to 0 everywhere then writes nothing at all.
       const __mmask64 nonzero = _mm512_test_epi8_mask(t, t);
