@@ -30,6 +30,7 @@ add_executable(planview_tests
                test_coverage_grad.cpp
                test_coverage_batch.cpp
                test_coverage_simd.cpp
+               test_rank_sort.cpp
                test_size_limits.cpp)
 target_link_libraries(planview_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
 planview_warnings(planview_tests)

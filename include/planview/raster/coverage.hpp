@@ -75,7 +75,7 @@ struct CoverageHead {
       quads[size] = Kernels::setup_quad(coverage_box_at(boxes_n5, i), g);
       keep(size, classes[i]);
     }
-    std::sort(keys, keys + size);
+    Kernels::sort_keys(keys, size);
   }
   const CoverageQuad& quad(std::size_t k) const { return quads[keys[k] & 255]; }
 

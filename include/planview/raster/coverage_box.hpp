@@ -260,6 +260,8 @@ struct ScalarCoverageKernels {
   static CoverageQuad setup_quad(const Box<T>& box, const CoverageGrid& g) {
     return setup_coverage_quad(box, g);
   }
+  /// Sorts the head's keys (distinct).
+  static void sort_keys(std::uint64_t* keys, std::size_t n) { std::sort(keys, keys + n); }
   /// setup_quad for the four boxes rows[0..4) (5 scalars each) into q[0..4).
   template <typename T>
   static void setup_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {

@@ -7,6 +7,7 @@
 // always supported.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -16,6 +17,7 @@
 
 #include "planview/detail/config.hpp"
 #include "planview/raster/kernels/neon.hpp"
+#include "planview/raster/kernels/rank_sort.hpp"
 #include "planview/raster/kernels/scalar.hpp"
 #include "planview/raster/kernels/setup_avx2.hpp"
 #include "planview/raster/kernels/x86.hpp"
@@ -186,6 +188,18 @@ inline SetupKernel<double> setup_kernel(SimdBackend backend, const double*) {
 template <typename T>
 SetupKernel<T> setup_kernel(SimdBackend, const T*) {
   return &scalar::setup_boxes<T>;
+}
+
+/// Sorts the distinct keys[0, n) (each below 2^63) ascending: by rank with the AVX-512
+/// or AVX2 backend (rank_sort.hpp) up to rank_sort_max keys, else with std::sort. The
+/// order is the same either way.
+inline void sort_keys(SimdBackend backend, std::uint64_t* keys, std::size_t n) {
+#if PLANVIEW_X86_SIMD
+  if (backend == SimdBackend::avx512) return avx512::sort_keys(keys, n);
+  if (backend == SimdBackend::avx2) return avx2::sort_keys(keys, n);
+#endif
+  (void)backend;
+  std::sort(keys, keys + n);
 }
 
 }  // namespace detail

@@ -110,7 +110,7 @@ void render_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, 
     const std::size_t i = order ? order[k] : k;
     keys[m++] = (std::uint64_t(classes[i]) << 40) | (std::uint64_t(spans[k].row_begin) << 9) | k;  // row < 2^31
   }
-  std::sort(keys, keys + m);
+  sort_keys(backend, keys, m);
 
   const std::int64_t step = tile_rows<Out>(width);
   std::size_t p = 0;

@@ -26,6 +26,7 @@
 #include <type_traits>
 
 #include "planview/raster/coverage_box.hpp"
+#include "planview/raster/kernels/rank_sort.hpp"
 #include "planview/raster/kernels/setup_avx2.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
@@ -882,6 +883,8 @@ struct Avx512CoverageKernels {
   static void setup_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {
     avx2::setup_coverage_quads4(rows, g, q);
   }
+  /// Sorts the head's keys (distinct) by rank.
+  static void sort_keys(std::uint64_t* keys, std::size_t n) { avx512::sort_keys(keys, n); }
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
@@ -905,6 +908,8 @@ struct Avx2CoverageKernels {
   static void setup_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {
     avx2::setup_coverage_quads4(rows, g, q);
   }
+  /// Sorts the head's keys (distinct) by rank.
+  static void sort_keys(std::uint64_t* keys, std::size_t n) { avx2::sort_keys(keys, n); }
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
