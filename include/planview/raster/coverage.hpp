@@ -179,23 +179,30 @@ struct CoverageSharedRows {
 /// so that the kernels' rounding stays inside; true whenever an extent is not finite
 /// (slivers with infinite slopes), so that such boxes accumulate.
 inline bool rows_meet(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r) {
-  double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+  // Without a branch per edge (which edges reach the row changes row by row, and
+  // mispredicts): an edge that misses the strip leaves the extent as it is.
+  double lo[2], hi[2];
+  bool unsure = false;
   const double top = double(r), bottom = top + 1;
   const CoverageQuad* quads[2] = {&a, &b};
   for (int i = 0; i < 2; ++i) {
     const CoverageQuad& q = *quads[i];
+    double l = HUGE_VAL, h = -HUGE_VAL;
     for (int k = 0; k < 4; ++k) {
       const int n = (k + 1) & 3;
       const double v0 = std::min(q.v[k], q.v[n]), v1 = std::max(q.v[k], q.v[n]);
       const double from = std::max(v0, top), to = std::min(v1, bottom);
-      if (!(from <= to)) continue;
+      const bool reaches = from <= to;
       const double u_from = q.u[k] + (from - q.v[k]) * q.slope[k], u_to = q.u[k] + (to - q.v[k]) * q.slope[k];
-      if (!(std::abs(u_from) <= 1e300 && std::abs(u_to) <= 1e300)) return true;  // 0 * inf, inf: assume they meet
-      lo[i] = std::min(lo[i], std::min(u_from, u_to));
-      hi[i] = std::max(hi[i], std::max(u_from, u_to));
+      unsure |= reaches & !((std::abs(u_from) <= 1e300) & (std::abs(u_to) <= 1e300));  // 0 * inf, inf
+      l = reaches ? std::min(l, std::min(u_from, u_to)) : l;
+      h = reaches ? std::max(h, std::max(u_from, u_to)) : h;
     }
-    if (!(lo[i] <= hi[i])) return true;  // no extent found in a row both reach: assume they meet
+    unsure |= !(l <= h);  // no extent found in a row both reach
+    lo[i] = l;
+    hi[i] = h;
   }
+  if (unsure) return true;  // assume they meet
   return std::floor(lo[0]) - 1 < std::ceil(hi[1]) + 1 && std::floor(lo[1]) - 1 < std::ceil(hi[0]) + 1;
 }
 
@@ -235,21 +242,36 @@ inline bool quads_apart(const CoverageQuad& a, const CoverageQuad& b, double gap
 
 inline void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_t q, CoverageSharedRows* shared,
                              std::uint8_t* cluster) {
-  double col0[coverage_chunk], col1[coverage_chunk];  // by slot, as shared
-  for (std::size_t a = p; a < q; ++a) {
-    const std::size_t i = head.keys[a] & 255;
+  // The class's boxes in key order (first rows ascending), compact: slot, rows and
+  // columns widened by one.
+  const std::size_t m = q - p;
+  std::size_t slot[coverage_chunk];
+  std::int64_t row0[coverage_chunk], row1[coverage_chunk];
+  double col0[coverage_chunk], col1[coverage_chunk];
+  for (std::size_t a = 0; a < m; ++a) {
+    const std::size_t i = head.keys[p + a] & 255;
+    const CoverageQuad& quad = head.quads[i];
+    slot[a] = i;
+    row0[a] = quad.row_begin;
+    row1[a] = quad.row_end;
+    col0[a] = std::floor(quad.umin) - 1;
+    col1[a] = std::ceil(quad.umax) + 1;
     shared[i] = CoverageSharedRows{};
     cluster[i] = std::uint8_t(i);
-    col0[i] = std::floor(head.quads[i].umin) - 1;
-    col1[i] = std::ceil(head.quads[i].umax) + 1;
   }
-  for (std::size_t a = p; a < q; ++a) {
-    const std::size_t i = head.keys[a] & 255;
+  std::size_t candidates[coverage_chunk];
+  for (std::size_t a = 0; a < m; ++a) {
+    // The boxes after a whose rows begin before a's end and whose columns meet a's,
+    // gathered without a branch on the columns.
+    std::size_t count = 0;
+    for (std::size_t b = a + 1; b < m && row0[b] < row1[a]; ++b) {
+      candidates[count] = b;
+      count += (col0[b] < col1[a]) & (col0[a] < col1[b]);
+    }
+    const std::size_t i = slot[a];
     const CoverageQuad& qa = head.quads[i];
-    // keys are sorted by first row: b's rows begin at or after a's.
-    for (std::size_t b = a + 1; b < q && head.quad(b).row_begin < qa.row_end; ++b) {
-      const std::size_t j = head.keys[b] & 255;
-      if (!(col0[j] < col1[i] && col0[i] < col1[j])) continue;
+    for (std::size_t c = 0; c < count; ++c) {
+      const std::size_t b = candidates[c], j = slot[b];
       const CoverageQuad& qb = head.quads[j];
       // Points of the two within a row strip and 3 columns of each other are at most
       // sqrt(10) < 4 pixels apart: quads farther apart share no row.
@@ -321,8 +343,9 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
     const bool direct = Kernels::direct_u8 && !tail;
     bool any_tiled = !direct;  // do tiles accumulate anything?
     if (direct) {
-      zero_output(channel, plane);
+      // Before the channel is zeroed, which evicts the quads from L1.
       mark_shared_rows(head, p, q, shared, cluster);
+      zero_output(channel, plane);
       // Each group of boxes that share rows accumulates in one region of acc when its
       // shared rows and columns fit (one draw per box); else its boxes go by tiles.
       // group[slot]: the root of the box's group, or none for a box that shares no row.
