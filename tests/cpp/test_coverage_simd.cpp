@@ -187,6 +187,41 @@ TEMPLATE_TEST_CASE("coverage: the four-box AVX2 setup gives the scalar setup's q
   CHECK(drawn > total / 2);  // most boxes reach their grids
 }
 
+TEST_CASE("coverage: the AVX-512 rows_meet8 gives rows_meet's answer for every row", "[coverage][simd]") {
+  if (!planview::simd_backend_supported(planview::SimdBackend::avx512)) return;
+  std::mt19937_64 rng(31337);
+  int differing = 0, meeting = 0, total = 0, apart = 0;
+  for (int t = 0; t < 3000; ++t) {
+    const planview::PlanGridd grid = random_grid<double>(rng, 96);
+    const planview::detail::CoverageGrid g(grid);
+    // Pairs near each other (the second box around a corner of the first) and random
+    // ones, slivers included (random_box).
+    const planview::Boxd a = random_box<double>(rng, grid);
+    planview::Boxd b = random_box<double>(rng, grid);
+    if (t % 2 == 0) {
+      b.x = a.x + (double(rng() % 1000) / 1000.0 - 0.5) * a.length;
+      b.y = a.y + (double(rng() % 1000) / 1000.0 - 0.5) * a.length;
+    }
+    const planview::detail::CoverageQuad qa = planview::detail::setup_coverage_quad(a, g);
+    const planview::detail::CoverageQuad qb = planview::detail::setup_coverage_quad(b, g);
+    if (qa.empty() || qb.empty()) continue;
+    for (std::int64_t r = std::min(qa.row_begin, qb.row_begin) - 3; r < std::max(qa.row_end, qb.row_end) + 3; r += 5) {
+      const unsigned want = planview::detail::rows_meet8(qa, qb, r);
+      const unsigned got = planview::detail::avx512::rows_meet8(qa, qb, r);
+      ++total;
+      meeting += want != 0;
+      for (int i = 0; i < 8; ++i) apart += !(want >> i & 1);  // rows both reach where they do not meet
+      if (want != got) {
+        ++differing;
+        UNSCOPED_INFO("pair " << t << " rows from " << r << ": " << want << " vs " << got << " " << describe(grid));
+      }
+    }
+  }
+  CHECK(differing == 0);
+  CHECK(meeting > total / 10);  // the near pairs meet in many rows
+  CHECK(apart > 1000);          // and both answers occur often
+}
+
 TEMPLATE_TEST_CASE("coverage: the AVX-512 kernels match the scalar kernels bit for bit", "[coverage][simd]",
                    std::uint8_t, float, double) {
   check_kernels_match_scalar<TestType, planview::detail::Avx512CoverageKernels>(planview::SimdBackend::avx512, 993,

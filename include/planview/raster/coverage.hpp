@@ -174,44 +174,27 @@ struct CoverageSharedRows {
   }
 };
 
-/// Whether quads a and b may write a common pixel of row r: their u extents within
-/// the row strip (over their edges clipped to it), widened by a column on each side
-/// so that the kernels' rounding stays inside; true whenever an extent is not finite
-/// (slivers with infinite slopes), so that such boxes accumulate.
-inline bool rows_meet(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r) {
-  // Without a branch per edge (which edges reach the row changes row by row, and
-  // mispredicts): an edge that misses the strip leaves the extent as it is.
-  double lo[2], hi[2];
-  bool unsure = false;
-  const double top = double(r), bottom = top + 1;
-  const CoverageQuad* quads[2] = {&a, &b};
-  for (int i = 0; i < 2; ++i) {
-    const CoverageQuad& q = *quads[i];
-    double l = HUGE_VAL, h = -HUGE_VAL;
-    for (int k = 0; k < 4; ++k) {
-      const int n = (k + 1) & 3;
-      const double v0 = std::min(q.v[k], q.v[n]), v1 = std::max(q.v[k], q.v[n]);
-      const double from = std::max(v0, top), to = std::min(v1, bottom);
-      const bool reaches = from <= to;
-      const double u_from = q.u[k] + (from - q.v[k]) * q.slope[k], u_to = q.u[k] + (to - q.v[k]) * q.slope[k];
-      unsure |= reaches & !((std::abs(u_from) <= 1e300) & (std::abs(u_to) <= 1e300));  // 0 * inf, inf
-      l = reaches ? std::min(l, std::min(u_from, u_to)) : l;
-      h = reaches ? std::max(h, std::max(u_from, u_to)) : h;
-    }
-    unsure |= !(l <= h);  // no extent found in a row both reach
-    lo[i] = l;
-    hi[i] = h;
-  }
-  if (unsure) return true;  // assume they meet
-  return std::floor(lo[0]) - 1 < std::ceil(hi[1]) + 1 && std::floor(lo[1]) - 1 < std::ceil(hi[0]) + 1;
+/// The lowest and the highest set bit of m != 0.
+inline int lowest_set_bit(unsigned m) {
+#if defined(__GNUC__) || defined(__clang__)
+  return __builtin_ctz(m);
+#else
+  int i = 0;
+  while (!(m >> i & 1u)) ++i;
+  return i;
+#endif
+}
+inline int highest_set_bit(unsigned m) {
+#if defined(__GNUC__) || defined(__clang__)
+  return 31 - __builtin_clz(m);
+#else
+  int i = 31;
+  while (!(m >> i & 1u)) --i;
+  return i;
+#endif
 }
 
-/// For the head boxes of keys [p, q), shared[slot] (slot = keys[k] & 255): the hull
-/// of the rows in which the box may write a pixel that another box of the class
-/// writes too (rows_meet, for the boxes whose pixel rectangles, rows [row_begin,
-/// row_end) and columns [floor(umin), ceil(umax)) widened by one, meet). Outside
-/// them no other box of the class reaches the box's pixels. cluster[slot] links
-/// the boxes that share rows into trees (cluster_root: one root per group).
+/// The root of box i's tree in cluster (mark_shared_rows), halving the path on the way.
 inline std::size_t cluster_root(std::uint8_t* cluster, std::size_t i) {
   while (cluster[i] != i) i = cluster[i] = cluster[cluster[i]];
   return i;
@@ -240,8 +223,15 @@ inline bool quads_apart(const CoverageQuad& a, const CoverageQuad& b, double gap
   return false;
 }
 
-inline void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_t q, CoverageSharedRows* shared,
-                             std::uint8_t* cluster) {
+/// For the head boxes of keys [p, q), shared[slot] (slot = keys[k] & 255): the hull
+/// of the rows in which the box may write a pixel that another box of the class
+/// writes too (rows_meet, eight rows at a time with Kernels::rows_meet8, for the boxes whose pixel rectangles, rows
+/// [row_begin, row_end) and columns [floor(umin), ceil(umax)) widened by one, meet). Outside them no other box of the
+/// class reaches the box's pixels. cluster[slot] links the boxes that share rows into trees (cluster_root: one root per
+/// group).
+template <typename Kernels>
+void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_t q, CoverageSharedRows* shared,
+                      std::uint8_t* cluster) {
   // The class's boxes in key order (first rows ascending), compact: slot, rows and
   // columns widened by one.
   const std::size_t m = q - p;
@@ -276,10 +266,25 @@ inline void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_
       // Points of the two within a row strip and 3 columns of each other are at most
       // sqrt(10) < 4 pixels apart: quads farther apart share no row.
       if (quads_apart(qa, qb, 4.0)) continue;
-      std::int64_t r0 = qb.row_begin, r1 = std::min(qa.row_end, qb.row_end);
-      while (r0 < r1 && !rows_meet(qa, qb, r0)) ++r0;
-      while (r1 > r0 && !rows_meet(qa, qb, r1 - 1)) --r1;
-      if (r0 >= r1) continue;
+      // The first and the last row where they meet, eight rows at a time.
+      const std::int64_t begin = qb.row_begin, end = std::min(qa.row_end, qb.row_end);
+      std::int64_t r0 = end, r1 = end;
+      for (std::int64_t r = begin; r < end; r += 8) {
+        const unsigned meet = Kernels::rows_meet8(qa, qb, r) & ((1u << std::min<std::int64_t>(end - r, 8)) - 1);
+        if (meet) {
+          r0 = r + lowest_set_bit(meet);
+          break;
+        }
+      }
+      if (r0 >= end) continue;
+      for (std::int64_t top = end; top > r0; top -= 8) {  // row r0 meets: this finds a row
+        const std::int64_t r = std::max(top - 8, r0);
+        const unsigned meet = Kernels::rows_meet8(qa, qb, r) & ((1u << (top - r)) - 1);
+        if (meet) {
+          r1 = r + highest_set_bit(meet) + 1;
+          break;
+        }
+      }
       shared[i].add(r0, r1);
       shared[j].add(r0, r1);
       cluster[cluster_root(cluster, i)] = std::uint8_t(cluster_root(cluster, j));
@@ -344,7 +349,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
     bool any_tiled = !direct;  // do tiles accumulate anything?
     if (direct) {
       // Before the channel is zeroed, which evicts the quads from L1.
-      mark_shared_rows(head, p, q, shared, cluster);
+      mark_shared_rows<Kernels>(head, p, q, shared, cluster);
       zero_output(channel, plane);
       // Each group of boxes that share rows accumulates in one region of acc when its
       // shared rows and columns fit (one draw per box); else its boxes go by tiles.

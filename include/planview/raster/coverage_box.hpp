@@ -250,6 +250,46 @@ struct StoreU8 {
   }
 };
 
+/// Whether quads a and b may write a common pixel of row r: their u extents within
+/// the row strip (over their edges clipped to it), widened by a column on each side
+/// so that the kernels' rounding stays inside; true whenever an extent is not finite
+/// (slivers with infinite slopes), so that such boxes accumulate.
+inline bool rows_meet(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r) {
+  // Without a branch per edge (which edges reach the row changes row by row, and
+  // mispredicts): an edge that misses the strip leaves the extent as it is. The
+  // AVX-512 rows_meet8 evaluates the same operations for eight rows.
+  double lo[2], hi[2];
+  bool unsure = false;
+  const double top = double(r), bottom = top + 1;
+  const CoverageQuad* quads[2] = {&a, &b};
+  for (int i = 0; i < 2; ++i) {
+    const CoverageQuad& q = *quads[i];
+    double l = HUGE_VAL, h = -HUGE_VAL;
+    for (int k = 0; k < 4; ++k) {
+      const int n = (k + 1) & 3;
+      const double v0 = std::min(q.v[k], q.v[n]), v1 = std::max(q.v[k], q.v[n]);
+      const double from = std::max(v0, top), to = std::min(v1, bottom);
+      const bool reaches = from <= to;
+      const double u_from = q.u[k] + (from - q.v[k]) * q.slope[k], u_to = q.u[k] + (to - q.v[k]) * q.slope[k];
+      unsure |= reaches & !((std::abs(u_from) <= 1e300) & (std::abs(u_to) <= 1e300));  // 0 * inf, inf
+      l = reaches ? std::min(l, std::min(u_from, u_to)) : l;
+      h = reaches ? std::max(h, std::max(u_from, u_to)) : h;
+    }
+    unsure |= !(l <= h);  // no extent found in a row both reach
+    lo[i] = l;
+    hi[i] = h;
+  }
+  if (unsure) return true;  // assume they meet
+  return std::floor(lo[0]) - 1 < std::ceil(hi[1]) + 1 && std::floor(lo[1]) - 1 < std::ceil(hi[0]) + 1;
+}
+
+/// rows_meet for rows r0, ..., r0 + 7 as bits 0 to 7.
+inline unsigned rows_meet8(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r0) {
+  unsigned meet = 0;
+  for (int i = 0; i < 8; ++i) meet |= unsigned(rows_meet(a, b, r0 + i)) << i;
+  return meet;
+}
+
 /// The scalar kernels of the coverage path, the reference that every SIMD kernel
 /// (kernels/coverage_avx2.hpp) matches bit for bit.
 struct ScalarCoverageKernels {
@@ -262,6 +302,10 @@ struct ScalarCoverageKernels {
   }
   /// Sorts the head's keys (distinct).
   static void sort_keys(std::uint64_t* keys, std::size_t n) { std::sort(keys, keys + n); }
+  /// rows_meet for rows r0 .. r0 + 7 (bits 0 to 7).
+  static unsigned rows_meet8(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r0) {
+    return detail::rows_meet8(a, b, r0);
+  }
   /// setup_quad for the four boxes rows[0..4) (5 scalars each) into q[0..4).
   template <typename T>
   static void setup_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {

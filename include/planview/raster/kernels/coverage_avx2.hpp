@@ -811,6 +811,46 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   }
 }
 
+/// rows_meet (coverage_box.hpp) for the rows r0 + i in the lanes i, the same
+/// operations lane by lane (max_pd(x, y) for std::max(y, x), min_pd likewise): bit i
+/// of the result is rows_meet(a, b, r0 + i).
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+inline unsigned rows_meet8(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r0) {
+  const __m512d top = _mm512_add_pd(_mm512_set1_pd(double(r0)), _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0));
+  const __m512d bottom = _mm512_add_pd(top, _mm512_set1_pd(1.0)), limit = _mm512_set1_pd(1e300);
+  const __m512d one = _mm512_set1_pd(1.0);
+  __m512d lo[2], hi[2];
+  __mmask8 unsure = 0;
+  const CoverageQuad* quads[2] = {&a, &b};
+  for (int i = 0; i < 2; ++i) {
+    const CoverageQuad& q = *quads[i];
+    __m512d l = _mm512_set1_pd(HUGE_VAL), h = _mm512_set1_pd(-HUGE_VAL);
+    for (int k = 0; k < 4; ++k) {
+      const int n = (k + 1) & 3;
+      const double v0 = std::min(q.v[k], q.v[n]), v1 = std::max(q.v[k], q.v[n]);
+      const __m512d from = _mm512_max_pd(top, _mm512_set1_pd(v0)), to = _mm512_min_pd(bottom, _mm512_set1_pd(v1));
+      const __mmask8 reaches = _mm512_cmp_pd_mask(from, to, _CMP_LE_OQ);
+      const __m512d vk = _mm512_set1_pd(q.v[k]), uk = _mm512_set1_pd(q.u[k]), sk = _mm512_set1_pd(q.slope[k]);
+      const __m512d u_from = _mm512_add_pd(uk, _mm512_mul_pd(_mm512_sub_pd(from, vk), sk));
+      const __m512d u_to = _mm512_add_pd(uk, _mm512_mul_pd(_mm512_sub_pd(to, vk), sk));
+      const __mmask8 finite = _mm512_cmp_pd_mask(_mm512_abs_pd(u_from), limit, _CMP_LE_OQ) &
+                              _mm512_cmp_pd_mask(_mm512_abs_pd(u_to), limit, _CMP_LE_OQ);
+      unsure |= __mmask8(reaches & ~finite);
+      l = _mm512_mask_min_pd(l, reaches, _mm512_min_pd(u_to, u_from), l);
+      h = _mm512_mask_max_pd(h, reaches, _mm512_max_pd(u_to, u_from), h);
+    }
+    unsure |= __mmask8(~_mm512_cmp_pd_mask(l, h, _CMP_LE_OQ));
+    lo[i] = l;
+    hi[i] = h;
+  }
+  const __m512d lo0 = _mm512_sub_pd(_mm512_roundscale_pd(lo[0], _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC), one);
+  const __m512d lo1 = _mm512_sub_pd(_mm512_roundscale_pd(lo[1], _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC), one);
+  const __m512d hi0 = _mm512_add_pd(_mm512_roundscale_pd(hi[0], _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC), one);
+  const __m512d hi1 = _mm512_add_pd(_mm512_roundscale_pd(hi[1], _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC), one);
+  const __mmask8 meet = _mm512_cmp_pd_mask(lo0, hi1, _CMP_LT_OQ) & _mm512_cmp_pd_mask(lo1, hi0, _CMP_LT_OQ);
+  return unsigned(__mmask8(unsure | meet));
+}
+
 /// dst[x] = round(255 * src[x]) (as src[x] * 255 + 0.5, truncated) where src[x] > 0,
 /// for x in [lo, hi), sixteen per step, the last step masked; then src[x] = 0.
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
@@ -885,6 +925,10 @@ struct Avx512CoverageKernels {
   }
   /// Sorts the head's keys (distinct) by rank.
   static void sort_keys(std::uint64_t* keys, std::size_t n) { avx512::sort_keys(keys, n); }
+  /// rows_meet for rows r0 .. r0 + 7 (bits 0 to 7), the rows in the lanes.
+  static unsigned rows_meet8(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r0) {
+    return avx512::rows_meet8(a, b, r0);
+  }
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
@@ -910,6 +954,10 @@ struct Avx2CoverageKernels {
   }
   /// Sorts the head's keys (distinct) by rank.
   static void sort_keys(std::uint64_t* keys, std::size_t n) { avx2::sort_keys(keys, n); }
+  /// rows_meet for rows r0 .. r0 + 7 (bits 0 to 7).
+  static unsigned rows_meet8(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r0) {
+    return detail::rows_meet8(a, b, r0);
+  }
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
