@@ -271,7 +271,8 @@ inline bool rows_meet(const CoverageQuad& a, const CoverageQuad& b, std::int64_t
       const double from = std::max(v0, top), to = std::min(v1, bottom);
       const bool reaches = from <= to;
       const double u_from = q.u[k] + (from - q.v[k]) * q.slope[k], u_to = q.u[k] + (to - q.v[k]) * q.slope[k];
-      unsure |= reaches & !((std::abs(u_from) <= 1e300) & (std::abs(u_to) <= 1e300));  // 0 * inf, inf
+      const int finite = int(std::abs(u_from) <= 1e300) & int(std::abs(u_to) <= 1e300);  // not 0 * inf, inf
+      unsure |= (int(reaches) & (finite ^ 1)) != 0;
       l = reaches ? std::min(l, std::min(u_from, u_to)) : l;
       h = reaches ? std::max(h, std::max(u_from, u_to)) : h;
     }
