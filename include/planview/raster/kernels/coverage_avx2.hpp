@@ -910,11 +910,8 @@ inline void coverage_store_u8(std::uint8_t* dst, double* src, std::int64_t lo, s
 
 }  // namespace avx2
 
-/// The AVX-512 kernels of the coverage path: avx512::draw_coverage_rows and the
-/// uint8 conversion.
-struct Avx512CoverageKernels {
-  /// Boxes alone on their pixels are written straight into uint8 outputs.
-  static constexpr bool direct_u8 = true;
+/// The box setup of the AVX2 and AVX-512 kernel sets: AVX2, one box or four at a time.
+struct Avx2CoverageSetup {
   template <typename T>
   static CoverageQuad setup_quad(const Box<T>& box, const CoverageGrid& g) {
     return avx2::setup_coverage_quad(box, g);
@@ -923,6 +920,13 @@ struct Avx512CoverageKernels {
   static void setup_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {
     avx2::setup_coverage_quads4(rows, g, q);
   }
+};
+
+/// The AVX-512 kernels of the coverage path: avx512::draw_coverage_rows and the
+/// uint8 conversion.
+struct Avx512CoverageKernels : Avx2CoverageSetup {
+  /// Boxes alone on their pixels are written straight into uint8 outputs.
+  static constexpr bool direct_u8 = true;
   /// Sorts the head's keys (distinct) by rank.
   static void sort_keys(std::uint64_t* keys, std::size_t n) { avx512::sort_keys(keys, n); }
   /// rows_meet for rows r0 .. r0 + 7 (bits 0 to 7), the rows in the lanes.
@@ -942,16 +946,8 @@ struct Avx512CoverageKernels {
 };
 
 /// The AVX2 kernels of the coverage path.
-struct Avx2CoverageKernels {
+struct Avx2CoverageKernels : Avx2CoverageSetup {
   static constexpr bool direct_u8 = false;
-  template <typename T>
-  static CoverageQuad setup_quad(const Box<T>& box, const CoverageGrid& g) {
-    return avx2::setup_coverage_quad(box, g);
-  }
-  template <typename T>
-  static void setup_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {
-    avx2::setup_coverage_quads4(rows, g, q);
-  }
   /// Sorts the head's keys (distinct) by rank.
   static void sort_keys(std::uint64_t* keys, std::size_t n) { avx2::sort_keys(keys, n); }
   /// rows_meet for rows r0 .. r0 + 7 (bits 0 to 7).
