@@ -3,8 +3,10 @@
 // Reports boxes/s (items) and output bytes/s.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "planview/planview.hpp"
@@ -70,6 +72,40 @@ void bm_coverage(benchmark::State& state, Scene (*make)(std::uint64_t)) {
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
 }
 
+/// Waits `micros` doing light scalar work (what a data loader's Python does between
+/// renders), untimed.
+void idle(double micros) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::uint64_t x = 1;
+  while (std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() < micros)
+    benchmark::DoNotOptimize(x = x * 3 + 1);
+}
+
+/// One call per iteration after 2 ms of idle(), only the call timed (400 iterations,
+/// about a second of idling): the cost of a render that does not follow another one,
+/// which the AVX-512 coverage kernels pay more than the others (BENCHMARKS.md).
+template <typename Out>
+void bm_after_idle(benchmark::State& state, bool coverage) {
+  const std::vector<Scene> scenes = make_scenes(planview::bench::paper_scene);
+  const Scene& first = scenes[0];
+  std::vector<Out> out(static_cast<std::size_t>(first.grid.num_pixels() * first.num_classes));
+  std::size_t k = 0;
+  for (auto _ : state) {
+    idle(2000);
+    const Scene& s = scenes[k++ % scenes.size()];
+    const auto t0 = std::chrono::steady_clock::now();
+    if (coverage)
+      planview::render_coverage(s.boxes.data(), s.classes.data(), s.size(), s.grid, s.num_classes, out.data());
+    else
+      planview::render_boxes(s.boxes.data(), s.classes.data(), s.size(), s.grid, s.num_classes, out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(first.size()));
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
+}
+
 // Stage 1 alone: the per-box setup (sin, cos, slabs, row range).
 void bm_setup(benchmark::State& state) {
   const Scene s = planview::bench::paper_scene(1);
@@ -104,9 +140,16 @@ void register_all() {
     }
   }
   benchmark::RegisterBenchmark("paper/setup_only", bm_setup);
-  // Exact coverage (raster/coverage.hpp, scalar), float32 and uint8 outputs.
+  // Exact coverage (raster/coverage.hpp, the default backend), float32 and uint8 outputs.
   benchmark::RegisterBenchmark("paper/coverage/f32", bm_coverage<float>, planview::bench::paper_scene);
   benchmark::RegisterBenchmark("paper/coverage/u8", bm_coverage<std::uint8_t>, planview::bench::paper_scene);
+  // Single calls after 2 ms of other work (default backend), binary and coverage.
+  benchmark::RegisterBenchmark("paper/after_idle/u8", bm_after_idle<std::uint8_t>, false)
+      ->UseManualTime()
+      ->Iterations(400);
+  benchmark::RegisterBenchmark("paper/after_idle/coverage/u8", bm_after_idle<std::uint8_t>, true)
+      ->UseManualTime()
+      ->Iterations(400);
 }
 
 }  // namespace
