@@ -347,48 +347,50 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
     // Boxes beyond the head are not compared: with any, every box of the class accumulates.
     const bool direct = Kernels::direct_u8 && !tail;
     bool any_tiled = !direct;  // do tiles accumulate anything?
-    if (direct) {
-      // Before the channel is zeroed, which evicts the quads from L1.
-      mark_shared_rows<Kernels>(head, p, q, shared, cluster);
-      zero_output(channel, plane);
-      // Each group of boxes that share rows accumulates in one region of acc when its
-      // shared rows and columns fit (one draw per box); else its boxes go by tiles.
-      // group[slot]: the root of the box's group, or none for a box that shares no row.
-      constexpr std::size_t none = coverage_chunk;
-      std::size_t group[coverage_chunk];
-      for (std::size_t a = p; a < q; ++a) {
-        const std::size_t i = head.keys[a] & 255;
-        group[i] = shared[i].empty() ? none : cluster_root(cluster, i);
-        tiled[i] = false;
-      }
-      for (std::size_t a = p; a < q; ++a) {
-        const std::size_t root = head.keys[a] & 255;
-        if (group[root] != root) continue;  // not a group's root
-        auto for_each_member = [&](auto&& fn) {
-          for (std::size_t b = p; b < q; ++b)
-            if (group[head.keys[b] & 255] == root) fn(head.keys[b] & 255);
-        };
-        std::int64_t r0 = height, r1 = 0, c0 = width, c1 = 0;
-        for_each_member([&](std::size_t j) {
-          r0 = std::min(r0, shared[j].begin);
-          r1 = std::max(r1, shared[j].end);
-          // The box's columns widened by one, as in mark_shared_rows, within the grid.
-          c0 = std::min(c0, std::int64_t(std::floor(std::max(head.quads[j].umin - 1, 0.0))));
-          c1 = std::max(c1, std::int64_t(std::ceil(std::min(head.quads[j].umax + 1, double(width)))));
-        });
-        const std::int64_t w = c1 - c0;
-        if (r1 - r0 > coverage_tile_rows || w <= 0 || (r1 - r0) * w > coverage_tile_pixels) {
-          for_each_member([&](std::size_t j) { tiled[j] = any_tiled = true; });
-          continue;
+    // Only kernel sets that write uint8 directly need the shared-row search.
+    if constexpr (Kernels::direct_u8)
+      if (direct) {
+        // Before the channel is zeroed, which evicts the quads from L1.
+        mark_shared_rows<Kernels>(head, p, q, shared, cluster);
+        zero_output(channel, plane);
+        // Each group of boxes that share rows accumulates in one region of acc when its
+        // shared rows and columns fit (one draw per box); else its boxes go by tiles.
+        // group[slot]: the root of the box's group, or none for a box that shares no row.
+        constexpr std::size_t none = coverage_chunk;
+        std::size_t group[coverage_chunk];
+        for (std::size_t a = p; a < q; ++a) {
+          const std::size_t i = head.keys[a] & 255;
+          group[i] = shared[i].empty() ? none : cluster_root(cluster, i);
+          tiled[i] = false;
         }
-        zero_acc((r1 - r0) * w);
-        for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].n = 0;
-        for_each_member([&](std::size_t j) {
-          Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c1, acc, w, r0, c0, op, extents);
-        });
-        store_coverage_tile<Kernels>(channel, width, acc, w, r0, r1, c0, extents);
+        for (std::size_t a = p; a < q; ++a) {
+          const std::size_t root = head.keys[a] & 255;
+          if (group[root] != root) continue;  // not a group's root
+          auto for_each_member = [&](auto&& fn) {
+            for (std::size_t b = p; b < q; ++b)
+              if (group[head.keys[b] & 255] == root) fn(head.keys[b] & 255);
+          };
+          std::int64_t r0 = height, r1 = 0, c0 = width, c1 = 0;
+          for_each_member([&](std::size_t j) {
+            r0 = std::min(r0, shared[j].begin);
+            r1 = std::max(r1, shared[j].end);
+            // The box's columns widened by one, as in mark_shared_rows, within the grid.
+            c0 = std::min(c0, std::int64_t(std::floor(std::max(head.quads[j].umin - 1, 0.0))));
+            c1 = std::max(c1, std::int64_t(std::ceil(std::min(head.quads[j].umax + 1, double(width)))));
+          });
+          const std::int64_t w = c1 - c0;
+          if (r1 - r0 > coverage_tile_rows || w <= 0 || (r1 - r0) * w > coverage_tile_pixels) {
+            for_each_member([&](std::size_t j) { tiled[j] = any_tiled = true; });
+            continue;
+          }
+          zero_acc((r1 - r0) * w);
+          for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].n = 0;
+          for_each_member([&](std::size_t j) {
+            Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c1, acc, w, r0, c0, op, extents);
+          });
+          store_coverage_tile<Kernels>(channel, width, acc, w, r0, r1, c0, extents);
+        }
       }
-    }
     const std::int64_t tile_w = width < coverage_tile_pixels ? width : coverage_tile_pixels;
     const std::int64_t tile_h = std::min(coverage_tile_pixels / tile_w, coverage_tile_rows);
     if (any_tiled) zero_acc(coverage_tile_pixels);

@@ -303,10 +303,6 @@ struct ScalarCoverageKernels {
   }
   /// Sorts the head's keys (distinct).
   static void sort_keys(std::uint64_t* keys, std::size_t n) { std::sort(keys, keys + n); }
-  /// rows_meet for rows r0 .. r0 + 7 (bits 0 to 7).
-  static unsigned rows_meet8(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r0) {
-    return detail::rows_meet8(a, b, r0);
-  }
   /// setup_quad for the four boxes rows[0..4) (5 scalars each) into q[0..4).
   template <typename T>
   static void setup_quads4(const T* const rows[4], const CoverageGrid& g, CoverageQuad* q) {

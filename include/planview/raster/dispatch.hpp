@@ -195,8 +195,10 @@ SetupKernel<T> setup_kernel(SimdBackend, const T*) {
 /// order is the same either way.
 inline void sort_keys(SimdBackend backend, std::uint64_t* keys, std::size_t n) {
 #if PLANVIEW_X86_SIMD
-  if (backend == SimdBackend::avx512) return avx512::sort_keys(keys, n);
-  if (backend == SimdBackend::avx2) return avx2::sort_keys(keys, n);
+  if (n > 1 && n <= rank_sort_max) {
+    if (backend == SimdBackend::avx512) return avx512::rank_sort(keys, n);
+    if (backend == SimdBackend::avx2) return avx2::rank_sort(keys, n);
+  }
 #endif
   (void)backend;
   std::sort(keys, keys + n);

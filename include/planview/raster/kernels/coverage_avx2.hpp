@@ -26,7 +26,7 @@
 #include <type_traits>
 
 #include "planview/raster/coverage_box.hpp"
-#include "planview/raster/kernels/rank_sort.hpp"
+#include "planview/raster/dispatch.hpp"
 #include "planview/raster/kernels/setup_avx2.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
@@ -928,7 +928,7 @@ struct Avx512CoverageKernels : Avx2CoverageSetup {
   /// Boxes alone on their pixels are written straight into uint8 outputs.
   static constexpr bool direct_u8 = true;
   /// Sorts the head's keys (distinct) by rank.
-  static void sort_keys(std::uint64_t* keys, std::size_t n) { avx512::sort_keys(keys, n); }
+  static void sort_keys(std::uint64_t* keys, std::size_t n) { detail::sort_keys(SimdBackend::avx512, keys, n); }
   /// rows_meet for rows r0 .. r0 + 7 (bits 0 to 7), the rows in the lanes.
   static unsigned rows_meet8(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r0) {
     return avx512::rows_meet8(a, b, r0);
@@ -949,11 +949,7 @@ struct Avx512CoverageKernels : Avx2CoverageSetup {
 struct Avx2CoverageKernels : Avx2CoverageSetup {
   static constexpr bool direct_u8 = false;
   /// Sorts the head's keys (distinct) by rank.
-  static void sort_keys(std::uint64_t* keys, std::size_t n) { avx2::sort_keys(keys, n); }
-  /// rows_meet for rows r0 .. r0 + 7 (bits 0 to 7).
-  static unsigned rows_meet8(const CoverageQuad& a, const CoverageQuad& b, std::int64_t r0) {
-    return detail::rows_meet8(a, b, r0);
-  }
+  static void sort_keys(std::uint64_t* keys, std::size_t n) { detail::sort_keys(SimdBackend::avx2, keys, n); }
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,

@@ -10,7 +10,6 @@
 
 #include "planview/detail/config.hpp"
 
-#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -62,14 +61,6 @@ inline void rank_sort(std::uint64_t* keys, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) keys[rank[i]] = padded[i];  // ranks are 0..n-1, each once
 }
 
-/// Sorts the distinct keys[0, n): rank_sort up to rank_sort_max keys, std::sort beyond.
-inline void sort_keys(std::uint64_t* keys, std::size_t n) {
-  if (n > 1 && n <= rank_sort_max)
-    rank_sort(keys, n);
-  else
-    std::sort(keys, keys + n);
-}
-
 PLANVIEW_AVX512_WARNINGS_END
 
 }  // namespace avx512
@@ -103,15 +94,6 @@ inline void rank_sort(std::uint64_t* keys, std::size_t n) {
     _mm256_store_si256(r + 3, r3);
   }
   for (std::size_t i = 0; i < n; ++i) keys[rank[i]] = padded[i];
-}
-
-/// Sorts the distinct keys[0, n) (each below 2^63): rank_sort up to rank_sort_max keys,
-/// std::sort beyond.
-inline void sort_keys(std::uint64_t* keys, std::size_t n) {
-  if (n > 1 && n <= rank_sort_max)
-    rank_sort(keys, n);
-  else
-    std::sort(keys, keys + n);
 }
 
 }  // namespace avx2
