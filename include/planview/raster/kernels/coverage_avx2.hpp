@@ -664,6 +664,19 @@ PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& run, Acc* const* rows, Op op) {
   const __m512d zero = _mm512_setzero_pd();
   __m512d before = run_area(blk, run, 0);
+  // StoreU8: row i's masked store of step j0 goes to row_at[i] + j0, 8 i bytes before
+  // its columns; its byte mask is bits [8 i, 8 i + 8) of one 64-bit mask for all rows.
+  alignas(64) std::uint64_t row_at[8];
+  __m256i len = _mm256_setzero_si256();
+  if constexpr (std::is_same<Op, StoreU8>::value) {
+    static_assert(sizeof(Acc*) == 8, "the row pointers are loaded as 64-bit lanes");
+    len = _mm256_load_si256(reinterpret_cast<const __m256i*>(run.len));
+    const __m512i at = _mm512_sub_epi64(
+        _mm512_add_epi64(_mm512_loadu_si512(rows),
+                         _mm512_cvtepi32_epi64(_mm256_load_si256(reinterpret_cast<const __m256i*>(run.start)))),
+        _mm512_set_epi64(56, 48, 40, 32, 24, 16, 8, 0));
+    _mm512_store_si512(row_at, at);
+  }
   for (std::int32_t j0 = 0; j0 < run.longest; j0 += 8) {
     __m512d m[8];
     constexpr bool clamp = !std::is_same<Op, StoreU8>::value;
@@ -682,13 +695,18 @@ PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& 
       const __m512i t = steps == 2 ? packed_bytes<2>(m) : steps == 4 ? packed_bytes<4>(m) : packed_bytes<8>(m);
       // Zero bytes are not written (the output holds zero there already): a sliver whose
       // coverage rounds to 0 everywhere then writes nothing at all.
-      const __mmask64 nonzero = _mm512_test_epi8_mask(t, t);
-      for (int i = 0; i < 8; ++i) {
-        const std::int32_t left = std::min(std::max(run.len[i] - j0, 0), 8);
-        const std::uintptr_t at = reinterpret_cast<std::uintptr_t>(rows[i] + run.start[i] + j0) - 8u * unsigned(i);
-        _mm512_mask_storeu_epi8(reinterpret_cast<void*>(at),
-                                (__mmask64(_bzhi_u32(0xFF, unsigned(left))) << (8 * i)) & nonzero, t);
-      }
+      // Row i's columns left in this step, min(max(len - j0, 0), 8), in each byte of
+      // lane i: byte b of lane i is kept when b < that.
+      const __m256i left = _mm256_min_epi32(
+          _mm256_max_epi32(_mm256_sub_epi32(len, _mm256_set1_epi32(j0)), _mm256_setzero_si256()), _mm256_set1_epi32(8));
+      const long long lane1 = 0x0808080808080808ll;  // pshufb: every byte of a 64-bit lane from its byte 0
+      const __m512i left_bytes =
+          _mm512_shuffle_epi8(_mm512_cvtepu32_epi64(left), _mm512_set_epi64(lane1, 0, lane1, 0, lane1, 0, lane1, 0));
+      const std::uint64_t keep = std::uint64_t(
+          _mm512_cmpgt_epi8_mask(left_bytes, _mm512_set1_epi64(0x0706050403020100ll)) & _mm512_test_epi8_mask(t, t));
+      for (int i = 0; i < 8; ++i)
+        _mm512_mask_storeu_epi8(reinterpret_cast<void*>(row_at[i] + std::uint64_t(j0)),
+                                __mmask64(keep & (std::uint64_t(0xFF) << (8 * i))), t);
     } else {
       transpose8x8(m);
       for (int i = 0; i < 8; ++i) {
