@@ -174,12 +174,12 @@ def _cpu_flags() -> set[str]:
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64") or not _cpu_flags(), reason="x86-64 Linux")
 def test_backends_follow_the_cpu_flags():
     # /proc/cpuinfo, read independently of the CPUID dispatch: SSE2 always; AVX2 with avx2;
-    # AVX-512 (masked byte stores) needs avx512f, avx512bw and bmi2. The default is the best.
+    # AVX-512 (masked byte stores) needs avx512f, avx512bw, avx512vl and bmi2. The default is the best.
     flags = _cpu_flags()
     expected = ["scalar", "sse2"]
     if "avx2" in flags:
         expected.append("avx2")
-        if {"avx512f", "avx512bw", "bmi2"} <= flags:
+        if {"avx512f", "avx512bw", "avx512vl", "bmi2"} <= flags:
             expected.append("avx512")
     assert pv.simd_backends() == expected
     result = subprocess.run(

@@ -61,12 +61,14 @@ inline SimdBackend best_simd_backend() {
 #if PLANVIEW_ARM_NEON
   return SimdBackend::neon;
 #elif PLANVIEW_X86_SIMD
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__BMI2__)
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__) && defined(__BMI2__)
   return SimdBackend::avx512;
 #else
   __builtin_cpu_init();
-  // The AVX-512 kernel's masked byte stores need AVX-512BW (and BZHI from BMI2).
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("bmi2"))
+  // The AVX-512 kernels' masked byte stores need AVX-512BW, their 16-byte ones AVX-512VL
+  // (every CPU with BW has it), and BZHI is from BMI2.
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
+      __builtin_cpu_supports("bmi2"))
     return SimdBackend::avx512;
 #if defined(__AVX2__)
   return SimdBackend::avx2;

@@ -660,12 +660,14 @@ PLANVIEW_ALWAYS_INLINE __m512d
 /// Not inlined: one copy serves both runs, which keeps the kernel small in the
 /// instruction caches.
 template <typename Acc, typename Op>
-PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,avx512vl,bmi2")
 PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& run, Acc* const* rows, Op op) {
   const __m512d zero = _mm512_setzero_pd();
   __m512d before = run_area(blk, run, 0);
-  // StoreU8: row i's masked store of step j0 goes to row_at[i] + j0, 8 i bytes before
-  // its columns; its byte mask is bits [8 i, 8 i + 8) of one 64-bit mask for all rows.
+  // StoreU8: rows 2 h and 2 h + 1 store from the 16 bytes [16 h, 16 h + 16) of the
+  // step's bytes (AVX-512VL masked stores, which split cache lines far less often than
+  // 64-byte ones): row i's store of step j0 goes to row_at[i] + j0, 8 (i % 2) bytes
+  // before its columns, and its byte mask comes from one 64-bit mask for all rows.
   alignas(64) std::uint64_t row_at[8];
   __m256i len = _mm256_setzero_si256();
   if constexpr (std::is_same<Op, StoreU8>::value) {
@@ -674,7 +676,7 @@ PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& 
     const __m512i at = _mm512_sub_epi64(
         _mm512_add_epi64(_mm512_loadu_si512(rows),
                          _mm512_cvtepi32_epi64(_mm256_load_si256(reinterpret_cast<const __m256i*>(run.start)))),
-        _mm512_set_epi64(56, 48, 40, 32, 24, 16, 8, 0));
+        _mm512_set_epi64(8, 0, 8, 0, 8, 0, 8, 0));
     _mm512_store_si512(row_at, at);
   }
   for (std::int32_t j0 = 0; j0 < run.longest; j0 += 8) {
@@ -704,9 +706,11 @@ PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& 
           _mm512_shuffle_epi8(_mm512_cvtepu32_epi64(left), _mm512_set_epi64(lane1, 0, lane1, 0, lane1, 0, lane1, 0));
       const std::uint64_t keep = std::uint64_t(
           _mm512_cmpgt_epi8_mask(left_bytes, _mm512_set1_epi64(0x0706050403020100ll)) & _mm512_test_epi8_mask(t, t));
+      const __m128i pairs[4] = {_mm512_castsi512_si128(t), _mm512_extracti32x4_epi32(t, 1),
+                                _mm512_extracti32x4_epi32(t, 2), _mm512_extracti32x4_epi32(t, 3)};
       for (int i = 0; i < 8; ++i)
-        _mm512_mask_storeu_epi8(reinterpret_cast<void*>(row_at[i] + std::uint64_t(j0)),
-                                __mmask64(keep & (std::uint64_t(0xFF) << (8 * i))), t);
+        _mm_mask_storeu_epi8(reinterpret_cast<void*>(row_at[i] + std::uint64_t(j0)),
+                             __mmask16((keep >> (16 * (i / 2))) & (0xFFu << (8 * (i % 2)))), pairs[i / 2]);
     } else {
       transpose8x8(m);
       for (int i = 0; i < 8; ++i) {
