@@ -57,17 +57,19 @@ void bm_memset(benchmark::State& state, Scene (*make)(std::uint64_t)) {
 }
 
 template <typename Out>
-void bm_coverage(benchmark::State& state, Scene (*make)(std::uint64_t)) {
+void bm_coverage(benchmark::State& state, Scene (*make)(std::uint64_t), SimdBackend backend) {
   const std::vector<Scene> scenes = make_scenes(make);
   const Scene& first = scenes[0];
   std::vector<Out> out(static_cast<std::size_t>(first.grid.num_pixels() * first.num_classes));
   std::size_t k = 0;
+  const SimdBackend before = planview::set_simd_backend(backend);  // render_coverage takes the process's backend
   for (auto _ : state) {
     const Scene& s = scenes[k++ % scenes.size()];
     planview::render_coverage(s.boxes.data(), s.classes.data(), s.size(), s.grid, s.num_classes, out.data());
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
+  planview::set_simd_backend(before);
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(first.size()));
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
 }
@@ -82,14 +84,16 @@ void idle(double micros) {
 }
 
 /// One call per iteration after 2 ms of idle(), only the call timed (400 iterations,
-/// about a second of idling): the cost of a render that does not follow another one,
-/// which the AVX-512 coverage kernels pay more than the others (BENCHMARKS.md).
+/// about a second of idling), with `backend`: the cost of a render that does not
+/// follow another one, which the AVX-512 coverage kernels pay more than the others
+/// (BENCHMARKS.md).
 template <typename Out>
-void bm_after_idle(benchmark::State& state, bool coverage) {
+void bm_after_idle(benchmark::State& state, bool coverage, SimdBackend backend) {
   const std::vector<Scene> scenes = make_scenes(planview::bench::paper_scene);
   const Scene& first = scenes[0];
   std::vector<Out> out(static_cast<std::size_t>(first.grid.num_pixels() * first.num_classes));
   std::size_t k = 0;
+  const SimdBackend before = planview::set_simd_backend(backend);  // render_coverage takes the process's backend
   for (auto _ : state) {
     idle(2000);
     const Scene& s = scenes[k++ % scenes.size()];
@@ -102,6 +106,7 @@ void bm_after_idle(benchmark::State& state, bool coverage) {
     benchmark::ClobberMemory();
     state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
+  planview::set_simd_backend(before);
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(first.size()));
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
 }
@@ -141,15 +146,25 @@ void register_all() {
   }
   benchmark::RegisterBenchmark("paper/setup_only", bm_setup);
   // Exact coverage (raster/coverage.hpp, the default backend), float32 and uint8 outputs.
-  benchmark::RegisterBenchmark("paper/coverage/f32", bm_coverage<float>, planview::bench::paper_scene);
-  benchmark::RegisterBenchmark("paper/coverage/u8", bm_coverage<std::uint8_t>, planview::bench::paper_scene);
-  // Single calls after 2 ms of other work (default backend), binary and coverage.
-  benchmark::RegisterBenchmark("paper/after_idle/u8", bm_after_idle<std::uint8_t>, false)
-      ->UseManualTime()
-      ->Iterations(400);
-  benchmark::RegisterBenchmark("paper/after_idle/coverage/u8", bm_after_idle<std::uint8_t>, true)
-      ->UseManualTime()
-      ->Iterations(400);
+  benchmark::RegisterBenchmark("paper/coverage/f32", bm_coverage<float>, planview::bench::paper_scene,
+                               planview::simd_backend());
+  benchmark::RegisterBenchmark("paper/coverage/u8", bm_coverage<std::uint8_t>, planview::bench::paper_scene,
+                               planview::simd_backend());
+  // Single calls after 2 ms of other work, binary and coverage, with the process's
+  // backend; where that is AVX-512, coverage with AVX2 too (after idle and back to back).
+  const SimdBackend best = planview::simd_backend();  // PLANVIEW_ISA may lower it
+  auto after = [](const std::string& name, bool coverage, SimdBackend backend) {
+    benchmark::RegisterBenchmark(name.c_str(), bm_after_idle<std::uint8_t>, coverage, backend)
+        ->UseManualTime()
+        ->Iterations(400);
+  };
+  after("paper/after_idle/u8", false, best);
+  after("paper/after_idle/coverage/u8", true, best);
+  if (best == SimdBackend::avx512) {
+    after("paper/after_idle/coverage/u8/avx2", true, SimdBackend::avx2);
+    benchmark::RegisterBenchmark("paper/coverage/u8/avx2", bm_coverage<std::uint8_t>, planview::bench::paper_scene,
+                                 SimdBackend::avx2);
+  }
 }
 
 }  // namespace
