@@ -476,7 +476,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="Markdown output (default benchmarks/results.md)")
     ap.add_argument(
         "--scenes",
-        default="paper,paper-f32,coverage-f32,coverage-u8,dense,large,diff,batch",
+        default="paper,paper-f32,coverage-f32,coverage-u8,coverage-u8-b2b,dense,large,diff,batch",
         help="comma-separated subset of the scenes",
     )
     args = ap.parse_args(argv)
@@ -498,6 +498,17 @@ def main(argv=None) -> int:
         ("large", "large: 4096², 64 boxes of 1% each, uint8", "large", np.uint8, 1, False),
         ("coverage-f32", "paper, exact coverage (anti-aliased), float32", "paper", np.float32, 20, True),
         ("coverage-u8", "paper, exact coverage (anti-aliased), uint8", "paper", np.uint8, 20, True),
+        # The same with 200 calls per sample instead of 20: calls that follow one another,
+        # as in a loader that renders many frames in a row (the AVX-512 coverage kernels
+        # run slower for their first ~10 calls after a few ms of other work; BENCHMARKS.md).
+        (
+            "coverage-u8-b2b",
+            "paper, exact coverage, uint8, 200 calls back to back per sample",
+            "paper",
+            np.uint8,
+            200,
+            False,
+        ),
     ]
     for key, title, name, dtype, inner, peers in configs:
         if key not in wanted:
@@ -508,6 +519,14 @@ def main(argv=None) -> int:
         methods, first_frame, out = make_methods(
             frames, grid, num_classes, dtype, peers=peers or not args.quick, coverage=coverage
         )
+        if key == "coverage-u8-b2b":  # the default backend's binary and coverage modes only
+            keep = [
+                k
+                for k in methods
+                if k.startswith(("floor", "planview binary")) or k.endswith(f"({DEFAULT_BACKEND})")
+            ]
+            methods = {k: methods[k] for k in keep}
+            first_frame = {k: first_frame[k] for k in keep}
         if name == "large":  # the per-box peers other than OpenCV take seconds there
             keep = [k for k in methods if not k.startswith(("PIL", "skimage", "numpy", "torch"))]
             methods = {k: methods[k] for k in keep}

@@ -1,3 +1,11 @@
+# A plain program: the cost of renders that follow other work, call by call.
+add_executable(after_gap after_gap.cpp)
+target_link_libraries(after_gap PRIVATE planview::planview)
+planview_warnings(after_gap)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  target_compile_options(after_gap PRIVATE -O2)
+endif()
+
 # Google Benchmark microbenchmarks of the rasterizer (Debian: libbenchmark-dev).
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)

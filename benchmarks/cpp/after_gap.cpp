@@ -1,0 +1,85 @@
+// The cost of a render that follows other work, call by call (BENCHMARKS.md, uint8 coverage):
+//   ./after_gap [streaks]
+// Streaks of 16 renders of the paper scene (the 16 scenes of bench_raster), each call timed,
+// after a gap of scalar work of 0 (the streak follows one of the same mode), 1 or 3 ms; binary
+// and coverage modes, uint8, the process's backend (PLANVIEW_ISA selects another). The gaps
+// and modes are interleaved streak by streak, so the host's noise falls on all of them alike.
+// Prints, per mode and gap, the medians of calls 1 to 4 and the mean of the 16 medians.
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "planview/planview.hpp"
+#include "scenes.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double micros_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
+
+/// Scalar work for `micros` (a loop on a counter), standing in for a data loader's Python.
+void spin(double micros) {
+  const auto t0 = Clock::now();
+  volatile std::uint64_t x = 1;
+  while (micros_since(t0) < micros) x = x * 3 + 1;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int streaks = argc > 1 ? std::max(1, std::atoi(argv[1])) : 200;
+  constexpr int calls = 16;
+  const double gaps[] = {0.0, 1000.0, 3000.0};
+  constexpr int num_gaps = 3;
+  std::vector<planview::bench::Scene> scenes;
+  for (std::uint64_t seed = 1; seed <= calls; ++seed) scenes.push_back(planview::bench::paper_scene(seed));
+  const planview::bench::Scene& first = scenes[0];
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(first.grid.num_pixels() * first.num_classes));
+  // times[mode][gap][call]: one sample per streak.
+  std::vector<double> times[2][num_gaps][calls];
+  for (int s = 0; s < streaks; ++s)
+    for (int mode = 0; mode < 2; ++mode)
+      for (int g = 0; g < num_gaps; ++g) {
+        // No gap: right after an untimed streak of the same mode. A gap: the spin after
+        // the previous streak, which is of the same mode.
+        for (int pass = g == 0 ? 0 : 1; pass < 2; ++pass) {
+          if (pass == 1) spin(gaps[g]);
+          for (int k = 0; k < calls; ++k) {
+            const planview::bench::Scene& sc = scenes[static_cast<std::size_t>(k)];
+            const auto t0 = Clock::now();
+            if (mode == 1)
+              planview::render_coverage(sc.boxes.data(), sc.classes.data(), sc.size(), sc.grid, sc.num_classes,
+                                        out.data());
+            else
+              planview::render_boxes(sc.boxes.data(), sc.classes.data(), sc.size(), sc.grid, sc.num_classes,
+                                     out.data());
+            if (pass == 1) times[mode][g][k].push_back(micros_since(t0));
+          }
+        }
+      }
+  std::printf("backend %s, %d streaks of %d calls (paper scene, uint8), us per call\n",
+              planview::simd_backend_name(planview::simd_backend()), streaks, calls);
+  std::printf("%-9s %-12s %8s %8s %8s %8s %12s\n", "mode", "gap", "call 1", "call 2", "call 3", "call 4", "mean of 16");
+  for (int mode = 0; mode < 2; ++mode)
+    for (int g = 0; g < num_gaps; ++g) {
+      double mean = 0;
+      for (int k = 0; k < calls; ++k) mean += median(times[mode][g][k]) / calls;
+      char gap[32] = "none";
+      if (g > 0) std::snprintf(gap, sizeof gap, "%.0f ms", gaps[g] / 1000);
+      std::printf("%-9s %-12s %8.1f %8.1f %8.1f %8.1f %12.1f\n", mode ? "coverage" : "binary", gap,
+                  median(times[mode][g][0]), median(times[mode][g][1]), median(times[mode][g][2]),
+                  median(times[mode][g][3]), mean);
+    }
+  return 0;
+}
