@@ -519,16 +519,16 @@ def main(argv=None) -> int:
         methods, first_frame, out = make_methods(
             frames, grid, num_classes, dtype, peers=peers or not args.quick, coverage=coverage
         )
+        keep = None
         if key == "coverage-u8-b2b":  # the default backend's binary and coverage modes only
             keep = [
                 k
                 for k in methods
                 if k.startswith(("floor", "planview binary")) or k.endswith(f"({DEFAULT_BACKEND})")
             ]
-            methods = {k: methods[k] for k in keep}
-            first_frame = {k: first_frame[k] for k in keep}
         if name == "large":  # the per-box peers other than OpenCV take seconds there
             keep = [k for k in methods if not k.startswith(("PIL", "skimage", "numpy", "torch"))]
+        if keep is not None:
             methods = {k: methods[k] for k in keep}
             first_frame = {k: first_frame[k] for k in keep}
         inner_n = 1 if args.quick else inner

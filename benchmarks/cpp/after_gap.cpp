@@ -23,13 +23,6 @@ double micros_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
 }
 
-/// Scalar work for `micros` (a loop on a counter), standing in for a data loader's Python.
-void spin(double micros) {
-  const auto t0 = Clock::now();
-  volatile std::uint64_t x = 1;
-  while (micros_since(t0) < micros) x = x * 3 + 1;
-}
-
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -39,11 +32,10 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   const int streaks = argc > 1 ? std::max(1, std::atoi(argv[1])) : 200;
-  constexpr int calls = 16;
+  constexpr int calls = int(planview::bench::scenes_per_benchmark);  // one streak: each scene once
   const double gaps[] = {0.0, 1000.0, 3000.0};
   constexpr int num_gaps = 3;
-  std::vector<planview::bench::Scene> scenes;
-  for (std::uint64_t seed = 1; seed <= calls; ++seed) scenes.push_back(planview::bench::paper_scene(seed));
+  const std::vector<planview::bench::Scene> scenes = planview::bench::make_scenes(planview::bench::paper_scene);
   const planview::bench::Scene& first = scenes[0];
   std::vector<std::uint8_t> out(static_cast<std::size_t>(first.grid.num_pixels() * first.num_classes));
   // times[mode][gap][call]: one sample per streak.
@@ -54,7 +46,7 @@ int main(int argc, char** argv) {
         // No gap: right after an untimed streak of the same mode. A gap: the spin after
         // the previous streak, which is of the same mode.
         for (int pass = g == 0 ? 0 : 1; pass < 2; ++pass) {
-          if (pass == 1) spin(gaps[g]);
+          if (pass == 1) planview::bench::idle(gaps[g]);
           for (int k = 0; k < calls; ++k) {
             const planview::bench::Scene& sc = scenes[static_cast<std::size_t>(k)];
             const auto t0 = Clock::now();

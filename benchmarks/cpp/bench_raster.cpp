@@ -15,18 +15,9 @@
 namespace {
 
 using planview::SimdBackend;
+using planview::bench::idle;
+using planview::bench::make_scenes;
 using planview::bench::Scene;
-
-/// Scenes of different random boxes, cycled through call by call: a data loader never
-/// renders the same boxes twice, and one repeated scene would let the branch predictor
-/// learn it.
-constexpr std::uint64_t scenes_per_benchmark = 16;
-
-std::vector<Scene> make_scenes(Scene (*make)(std::uint64_t)) {
-  std::vector<Scene> scenes;
-  for (std::uint64_t seed = 1; seed <= scenes_per_benchmark; ++seed) scenes.push_back(make(seed));
-  return scenes;
-}
 
 template <typename Out>
 void bm_render(benchmark::State& state, Scene (*make)(std::uint64_t), SimdBackend backend) {
@@ -72,15 +63,6 @@ void bm_coverage(benchmark::State& state, Scene (*make)(std::uint64_t), SimdBack
   planview::set_simd_backend(before);
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(first.size()));
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size() * sizeof(Out)));
-}
-
-/// Waits `micros` doing light scalar work (what a data loader's Python does between
-/// renders), untimed.
-void idle(double micros) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::uint64_t x = 1;
-  while (std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() < micros)
-    benchmark::DoNotOptimize(x = x * 3 + 1);
 }
 
 /// One call per iteration after 2 ms of idle(), only the call timed (400 iterations,

@@ -2,6 +2,7 @@
 // builds the same scenes in numpy).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -58,6 +59,26 @@ inline Scene large_scene(std::uint64_t seed = 3) {
   std::mt19937_64 rng(seed);
   add_boxes(s, rng, 64, 6.4, 6.4, 0);  // 6.4 m squared = 1% of 64 m x 64 m
   return s;
+}
+
+/// Scenes of different random boxes (seeds 1 to 16), cycled through call by call: a data
+/// loader never renders the same boxes twice, and one repeated scene would let the branch
+/// predictor learn it.
+constexpr std::uint64_t scenes_per_benchmark = 16;
+
+inline std::vector<Scene> make_scenes(Scene (*make)(std::uint64_t)) {
+  std::vector<Scene> scenes;
+  for (std::uint64_t seed = 1; seed <= scenes_per_benchmark; ++seed) scenes.push_back(make(seed));
+  return scenes;
+}
+
+/// Waits `micros` doing light scalar work (what a data loader's Python does between
+/// renders).
+inline void idle(double micros) {
+  const auto t0 = std::chrono::steady_clock::now();
+  volatile std::uint64_t x = 1;
+  while (std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() < micros)
+    x = x * 3 + 1;
 }
 
 }  // namespace planview::bench
