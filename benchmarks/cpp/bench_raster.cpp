@@ -132,6 +132,8 @@ void register_all() {
                                planview::simd_backend());
   benchmark::RegisterBenchmark("paper/coverage/u8", bm_coverage<std::uint8_t>, planview::bench::paper_scene,
                                planview::simd_backend());
+  benchmark::RegisterBenchmark("coarse/coverage/u8", bm_coverage<std::uint8_t>, planview::bench::coarse_scene,
+                               planview::simd_backend());
   // Single calls after 2 ms of other work, binary and coverage, with the process's
   // backend; where that is AVX-512, coverage with AVX2 too (after idle and back to back).
   const SimdBackend best = planview::simd_backend();  // PLANVIEW_ISA may lower it

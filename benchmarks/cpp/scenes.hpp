@@ -38,6 +38,14 @@ inline Scene paper_scene(std::uint64_t seed = 1) {
   return s;
 }
 
+/// The paper scene's boxes on a coarse grid: 4 x 4 px of 16 m, where most boxes of a class
+/// share rows with most others (the worst case of the coverage kernels' shared-row search).
+inline Scene coarse_scene(std::uint64_t seed = 1) {
+  Scene s = paper_scene(seed);
+  s.grid = PlanGrid<double>(4, 4, -32, 32, 0, 64);
+  return s;
+}
+
 /// The dense scene: 1024 x 1024 px over 64 m x 64 m, 4 classes, 200 boxes of mixed sizes.
 inline Scene dense_scene(std::uint64_t seed = 2) {
   Scene s;

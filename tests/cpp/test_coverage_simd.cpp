@@ -5,6 +5,7 @@
 // supported backend (set_simd_backend), and the AVX2 and AVX-512 kernels directly for
 // float and double outputs too (which the dispatcher leaves to the scalar kernels).
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -262,6 +263,44 @@ TEST_CASE("render_coverage uint8: boxes beyond the first 128 and isolated boxes 
       planview::render_coverage(flat.data(), classes.data(), n, grid, 3, got.data(), combine);
       INFO("backend " << planview::simd_backend_name(b));
       CHECK(same_bytes(got, expected));
+    }
+  }
+}
+
+TEST_CASE("render_coverage uint8: coarse grids whose boxes crowd the same rows match the scalar kernels and the areas",
+          "[coverage][simd]") {
+  // 64 m x 64 m in 1 to 8 pixels per side: every box shares rows with most others of its
+  // class, the case where the shared-row search skips pairs whose rows are already shared
+  // within one group. The scalar kernels accumulate every box instead (no search).
+  BackendGuard guard;
+  std::mt19937_64 rng(777);
+  std::uniform_real_distribution<double> ux(-28.0, 28.0), uy(4.0, 60.0), uyaw(0.0, 6.283185307179586);
+  for (int side : {1, 2, 3, 8}) {
+    const planview::PlanGridd grid(side, side, -32.0, 32.0, 0.0, 64.0);
+    for (int t = 0; t < 100; ++t) {
+      std::vector<double> flat;
+      std::vector<std::int32_t> classes;
+      for (int i = 0; i < 50; ++i) {  // wholly inside the grid: radius < 2.5 m, centres 4 m in
+        const bool vehicle = i < 30;
+        flat.insert(flat.end(), {ux(rng), uy(rng), uyaw(rng), vehicle ? 4.5 : 3.0, vehicle ? 1.9 : 2.0});
+        classes.push_back(vehicle ? 0 : 1);
+      }
+      const std::size_t size = static_cast<std::size_t>(2 * grid.num_pixels());
+      planview::set_simd_backend(planview::SimdBackend::scalar);
+      std::vector<std::uint8_t> expected(size, 7);
+      planview::render_coverage(flat.data(), classes.data(), classes.size(), grid, 2, expected.data());
+      if (side == 1) {
+        // One pixel of 4096 m^2: round(255 min(1, sum of the areas / 4096)), by hand.
+        CHECK(int(expected[0]) == int(std::lround(255.0 * 30 * 4.5 * 1.9 / 4096.0)));  // 16
+        CHECK(int(expected[1]) == int(std::lround(255.0 * 20 * 3.0 * 2.0 / 4096.0)));  // 7
+      }
+      for (planview::SimdBackend b : planview::supported_simd_backends()) {
+        planview::set_simd_backend(b);
+        std::vector<std::uint8_t> got(size, 9);
+        planview::render_coverage(flat.data(), classes.data(), classes.size(), grid, 2, got.data());
+        INFO("side " << side << " scene " << t << " backend " << planview::simd_backend_name(b));
+        CHECK(same_bytes(got, expected));
+      }
     }
   }
 }

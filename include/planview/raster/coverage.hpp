@@ -163,6 +163,8 @@ constexpr std::int64_t coverage_tile_rows = 64;
 struct CoverageSharedRows {
   std::int64_t begin = 0, end = 0;  // empty when end <= begin
   bool empty() const { return end <= begin; }
+  /// Whether rows [b, e) (b < e) lie within.
+  bool covers(std::int64_t b, std::int64_t e) const { return begin <= b && e <= end && !empty(); }
   void add(std::int64_t b, std::int64_t e) {
     if (empty()) {
       begin = b;
@@ -263,11 +265,17 @@ void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_t q, Co
     for (std::size_t c = 0; c < count; ++c) {
       const std::size_t b = candidates[c], j = slot[b];
       const CoverageQuad& qb = head.quads[j];
+      const std::int64_t begin = qb.row_begin, end = std::min(qa.row_end, qb.row_end);
+      // A pair whose rows in common are already shared by both, in one group, would change
+      // nothing: skipping it keeps boxes that crowd the same rows (coarse grids) from
+      // costing a search per pair.
+      if (shared[i].covers(begin, end) && shared[j].covers(begin, end) &&
+          cluster_root(cluster, i) == cluster_root(cluster, j))
+        continue;
       // Points of the two within a row strip and 3 columns of each other are at most
       // sqrt(10) < 4 pixels apart: quads farther apart share no row.
       if (quads_apart(qa, qb, 4.0)) continue;
       // The first and the last row where they meet, eight rows at a time.
-      const std::int64_t begin = qb.row_begin, end = std::min(qa.row_end, qb.row_end);
       std::int64_t r0 = end, r1 = end;
       for (std::int64_t r = begin; r < end; r += 8) {
         const unsigned meet = Kernels::rows_meet8(qa, qb, r) & ((1u << std::min<std::int64_t>(end - r, 8)) - 1);
