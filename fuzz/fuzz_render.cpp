@@ -3,6 +3,7 @@
 // bytes around it), the output untouched when the input is refused, every SIMD
 // backend bit-identical to render_boxes_reference, and uint8 coverage bit-identical
 // across backends.
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
@@ -63,13 +64,28 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   {  // exact coverage, float
     Buffer<float> out(count);
+    // A covered centre has coverage > 0 where the true coverage is above the rounding of
+    // pixel coordinates in double: a sliver (the fuzzer makes them down to 1e-300 m thick;
+    // regression sliver-on-pixel-centre-coverage is 2e-91 px) can cover a centre and yet
+    // round to 0, within the documented 1e-9 error. So the check holds for the classes whose
+    // boxes are all at least 1e-3 of a pixel's longer side thick, on pixels at most 100 times
+    // longer than wide: such a box covers at least 1e-6 of a pixel whose centre it covers.
+    const double pixel_w = (grid.x1 - grid.x0) / double(grid.width),
+                 pixel_h = (grid.y1 - grid.y0) / double(grid.height);
+    const double longer = std::max(pixel_w, pixel_h), shorter = std::min(pixel_w, pixel_h);
+    bool thick[4] = {true, true, true, true};  // per class id 0..3 (others are refused)
+    for (std::size_t i = 0; i < n; ++i)
+      if (classes[i] >= 0 && classes[i] < 4 && !(std::min(boxes[5 * i + 3], boxes[5 * i + 4]) >= 1e-3 * longer))
+        thick[classes[i]] = false;
+    const bool square_enough = longer <= 100.0 * shorter;
     try {
       planview::render_coverage(boxes.data(), classes.data(), n, grid, num_classes, out.data(),
                                 (n & 1) ? planview::CoverageCombine::max : planview::CoverageCombine::sum);
       for (std::size_t i = 0; i < count; ++i) {
         const float v = out.data()[i];
-        if (!(v >= 0.0f && v <= 1.0f)) __builtin_trap();           // coverage is a fraction
-        if (reference.data()[i] && !(v > 0.0f)) __builtin_trap();  // a covered centre has coverage > 0
+        if (!(v >= 0.0f && v <= 1.0f)) __builtin_trap();  // coverage is a fraction
+        const std::size_t c = i / static_cast<std::size_t>(grid.num_pixels());
+        if (reference.data()[i] && square_enough && thick[c] && !(v > 0.0f)) __builtin_trap();
       }
     } catch (const std::invalid_argument&) {
       if (!out.untouched()) __builtin_trap();
