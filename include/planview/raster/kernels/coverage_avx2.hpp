@@ -475,8 +475,9 @@ struct CoverageRowBlock {
   // umin = +inf and w = h = kh = +0, whose ramp is +0 everywhere.
   alignas(64) double umin[4][8], w[4][8], h[4][8], kh[4][8];
   alignas(64) double cmin[8], cmax[8], ib[8], ie[8], height[8];
-  unsigned draw = 0;     // bit i: row i draws something
-  unsigned present = 0;  // bit k: edge k meets some row of the block
+  unsigned draw = 0;       // bit i: row i draws something
+  unsigned present = 0;    // bit k: edge k meets some row of the block
+  unsigned unclamped = 0;  // bit i: row i's cmin is the floor of its pieces' least umin (not cb)
 
   PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
   PLANVIEW_ALWAYS_INLINE void setup(const double* vk, const double* uk, const double* slope, const double* ramp,
@@ -535,6 +536,7 @@ struct CoverageRowBlock {
     const __m512d vib = _mm512_min_pd(_mm512_max_pd(full_begin, vcmin), vcmax);
     const __m512d vie = _mm512_min_pd(_mm512_max_pd(full_end, vib), vcmax);
     draw = unsigned(any & _mm512_cmp_pd_mask(vcmin, vcmax, _CMP_LT_OQ));
+    unclamped = unsigned(_mm512_cmp_pd_mask(lane_c0, cb, _CMP_GE_OQ));
     _mm512_store_pd(cmin, vcmin);
     _mm512_store_pd(cmax, vcmax);
     _mm512_store_pd(ib, vib);
@@ -600,6 +602,10 @@ struct CoverageRun {
   int n_first = 0, n_second = 0;
   __mmask8 second_lanes = 0;
   bool with_base = false;  // false: base is +0, which adds nothing to a value that is drawn (> 0)
+  // true: A(start) is +-0 in every lane (the run starts at or left of every piece's umin, where
+  // each ramp is +-0); d = A(start + 1) - A(start) then has the bits of A(start + 1) wherever it
+  // is nonzero, and a zero is never drawn.
+  bool starts_at_zero = false;
   std::int32_t longest = 0;
 
   /// Sets start and len from their lanes (len 0 outside `lanes`), and longest.
@@ -663,7 +669,7 @@ template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,avx512vl,bmi2")
 PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& run, Acc* const* rows, Op op) {
   const __m512d zero = _mm512_setzero_pd();
-  __m512d before = run_area(blk, run, 0);
+  __m512d before = run.starts_at_zero ? zero : run_area(blk, run, 0);
   // StoreU8: rows 2 h and 2 h + 1 store from the 16 bytes [16 h, 16 h + 16) of the
   // step's bytes (AVX-512VL masked stores, which split cache lines far less often than
   // 64-byte ones): row i's store of step j0 goes to row_at[i] + j0, 8 (i % 2) bytes
@@ -760,6 +766,10 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   }
   CoverageRun left, right;
   right.with_base = true;
+  // A right run starts at ie, the floor of the least umin of its row's right pieces (the only
+  // ones it sums): its start's area is +-0. (Where that floor is below cb, ie clamps to ib
+  // and the row has no right run.)
+  right.starts_at_zero = true;
   left.base = _mm512_setzero_pd();
   Acc* rows[8];
   alignas(64) std::uint8_t fill_byte[64];
@@ -795,6 +805,9 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     for (int s = 0; s < n_right; ++s) left.second[s] = right.first[s];
     left.n_first = n_left;
     left.n_second = left.second_lanes ? n_right : 0;
+    // A left run starts at cmin, the floor of the least umin of its row's pieces, unless
+    // clamped to cb; its start's area is then +-0.
+    left.starts_at_zero = (blk.unclamped & blk.draw) == blk.draw;
     right.n_first = n_right;
     right.set_columns(ie, cmax, full);
     right.base = _mm512_load_pd(blk.height);
