@@ -106,7 +106,6 @@ PLANVIEW_AVX512_WARNINGS_END
 struct Probe {
   const char* name;
   double (*run)();
-  bool needs_avx512;
 };
 
 const std::vector<planview::bench::Scene>* g_scenes = nullptr;
@@ -140,24 +139,24 @@ int main(int argc, char** argv) {
   g_scenes = &scenes;
   g_render_out = &render_out;
 
-  std::vector<Probe> probes = {{"nothing (idle)", no_probe, false}};
+  std::vector<Probe> probes = {{"nothing (idle)", no_probe}};
 #if PLANVIEW_X86_SIMD
   const bool avx2 = __builtin_cpu_supports("avx2"), avx512 = __builtin_cpu_supports("avx512f");
-  if (avx2) probes.push_back({"256-bit multiply", ymm_mul, false});
+  if (avx2) probes.push_back({"256-bit multiply", ymm_mul});
   if (avx512) {
-    probes.push_back({"512-bit add", zmm_add, true});
-    probes.push_back({"512-bit integer add", zmm_integer_add, true});
-    probes.push_back({"512-bit multiply", zmm_mul, true});
-    probes.push_back({"512-bit min", zmm_min, true});
-    probes.push_back({"512-bit round", zmm_round, true});
+    probes.push_back({"512-bit add", zmm_add});
+    probes.push_back({"512-bit integer add", zmm_integer_add});
+    probes.push_back({"512-bit multiply", zmm_mul});
+    probes.push_back({"512-bit min", zmm_min});
+    probes.push_back({"512-bit round", zmm_round});
   }
 #endif
-  probes.push_back({"render, binary", render_binary, false});
-  probes.push_back({"render, coverage", render_coverage, false});
+  probes.push_back({"render, binary", render_binary});
+  probes.push_back({"render, coverage", render_coverage});
 
   constexpr int calls = 12, counted_from = 6;
   std::vector<char> target(512 * 1024);
-  // memset[p]: the memsets after calls counted_from.. of probe p; probe_time[p][k]: its call k.
+  // memset_time[p]: the memsets after calls counted_from.. of probe p; probe_time[p][k]: its call k.
   std::vector<std::vector<double>> memset_time(probes.size());
   std::vector<std::vector<std::vector<double>>> probe_time(probes.size(), std::vector<std::vector<double>>(calls));
   volatile double sink = 0;
