@@ -130,7 +130,14 @@ T orientation_score(const T* pred_yaw, const T* gt_yaw, std::size_t n) {
   using A = metric_accumulator_t<T>;
   detail::require_finite_pair(pred_yaw, gt_yaw, n, 1, "pred_yaw", "gt_yaw");
   A sum = 0;
-  for (std::size_t i = 0; i < n; ++i) sum += (A(1) + std::cos(A(pred_yaw[i]) - A(gt_yaw[i]))) / A(2);
+  for (std::size_t i = 0; i < n; ++i) {
+    const A p = A(pred_yaw[i]), g = A(gt_yaw[i]);
+    A c = std::cos(p - g);
+    // Yaws near the largest doubles, of opposite signs: p - g overflows. Then cos(p - g) is
+    // cos p cos g + sin p sin g, each reduced exactly by the library, clamped against rounding past 1.
+    if (!std::isfinite(p - g)) c = std::clamp(std::cos(p) * std::cos(g) + std::sin(p) * std::sin(g), A(-1), A(1));
+    sum += (A(1) + c) / A(2);
+  }
   return T(sum / A(n));
 }
 

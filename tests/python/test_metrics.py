@@ -171,6 +171,21 @@ def test_orientation_score_hand_values():
     assert type(metrics.orientation_score([1.0], [2.0])) is float
 
 
+def test_orientation_score_of_yaws_whose_difference_overflows():
+    # Finite yaws near the largest double, of opposite signs (the fuzzer's find): pred - gt
+    # overflows to -inf in double. Reference: the exact difference in 700-digit arithmetic.
+    mpmath = pytest.importorskip("mpmath")
+    pred = [-1.7976931348623155e308, 1.7976931348623157e308, 0.5]
+    gt = [5.8966000241352426e299, -1.5e308, 0.5]
+    with mpmath.workdps(700):
+        want = [float((1 + mpmath.cos(mpmath.mpf(p) - mpmath.mpf(g))) / 2) for p, g in zip(pred, gt)]
+    for p, g, w in zip(pred, gt, want):
+        assert metrics.orientation_score([p], [g]) == pytest.approx(w, abs=1e-12)
+    got = metrics.orientation_score(pred, gt)
+    assert 0.0 <= got <= 1.0
+    assert got == pytest.approx(sum(want) / 3, abs=1e-12)
+
+
 @pytest.mark.parametrize("shape", [(1,), (9,), (1000,), (4, 6)])
 def test_orientation_score_random_against_numpy(shape):
     rng = np.random.default_rng(shape[0])
