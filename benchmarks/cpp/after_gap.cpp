@@ -7,6 +7,10 @@
 // modes, uint8, the process's backend (PLANVIEW_ISA selects another). The gaps and modes are
 // interleaved streak by streak, so the host's noise falls on all of them alike.
 // Prints, per mode and gap, the medians of calls 1 to 4 and the mean of the 16 medians.
+// Then the clock through longer coverage streaks (40 calls, no gap or 3 ms): before one call
+// per streak (call 0, 4, ..., 36 in turn, so the probe disturbs each streak once), a chain of
+// 20000 dependent scalar steps is timed, whose time follows the core clock; printed beside the
+// coverage call's own time, and the chain's time with no AVX-512 work before it.
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -32,6 +36,19 @@ double micros_since(Clock::time_point t0) {
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
+}
+
+/// ns for 20000 dependent scalar steps (x = 3 x + 1): no memory, so its time follows the clock.
+PLANVIEW_NOINLINE double clock_probe() {
+  const auto t0 = Clock::now();
+  std::uint64_t x = 1;
+  for (int i = 0; i < 20000; ++i) {
+    x = x * 3 + 1;
+#if defined(__GNUC__) || defined(__clang__)
+    asm volatile("" : "+r"(x));  // keeps the chain: one step per iteration, not folded
+#endif
+  }
+  return std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
 }
 
 #if PLANVIEW_X86_SIMD
@@ -116,5 +133,36 @@ int main(int argc, char** argv) {
                   median(times[mode][g][0]), median(times[mode][g][1]), median(times[mode][g][2]),
                   median(times[mode][g][3]), mean);
     }
+
+  // The clock through longer coverage streaks.
+  constexpr int long_calls = 40, probe_every = 4;
+  std::vector<double> probe_ns[2][long_calls], call_us[2][long_calls];
+  for (int s = 0; s < streaks; ++s)
+    for (int g = 0; g < 2; ++g) {
+      for (int k = 0; k < calls; ++k) {  // the streak before: no gap within
+        const planview::bench::Scene& sc = scenes[static_cast<std::size_t>(k)];
+        planview::render_coverage(sc.boxes.data(), sc.classes.data(), sc.size(), sc.grid, sc.num_classes, out.data());
+      }
+      if (g == 1) planview::bench::idle(3000.0);
+      const int probed = (s % (long_calls / probe_every)) * probe_every;
+      for (int k = 0; k < long_calls; ++k) {
+        const planview::bench::Scene& sc = scenes[static_cast<std::size_t>(k % calls)];
+        if (k == probed) probe_ns[g][k].push_back(clock_probe());
+        const auto t0 = Clock::now();
+        planview::render_coverage(sc.boxes.data(), sc.classes.data(), sc.size(), sc.grid, sc.num_classes, out.data());
+        call_us[g][k].push_back(micros_since(t0));
+      }
+    }
+  std::vector<double> idle_ns;
+  planview::bench::idle(3000.0);
+  for (int i = 0; i < 50; ++i) idle_ns.push_back(clock_probe());
+  std::printf(
+      "\ncoverage streaks of %d calls: the clock probe (ns, %.0f with no AVX-512 work before it) and the call\n",
+      long_calls, median(idle_ns));
+  std::printf("%-6s %14s %14s %14s %14s\n", "call", "probe, no gap", "probe, 3 ms", "us, no gap", "us, 3 ms");
+  for (int k = 0; k < long_calls; k += probe_every)
+    if (!probe_ns[0][k].empty() && !probe_ns[1][k].empty())
+      std::printf("%-6d %14.0f %14.0f %14.1f %14.1f\n", k, median(probe_ns[0][k]), median(probe_ns[1][k]),
+                  median(call_us[0][k]), median(call_us[1][k]));
   return 0;
 }
