@@ -301,7 +301,7 @@ void mark_shared_rows(const CoverageHead& head, std::size_t p, std::size_t q, Co
 }
 
 /// Stores the accumulated rows [t0, t1) x [c0, c0 + w) of acc into channel where
-/// boxes drew (extents), re-zeroing acc there.
+/// boxes drew (extents), re-zeroing acc there; then 255 over the saturated spans.
 template <typename Kernels>
 void store_coverage_tile(std::uint8_t* channel, std::int64_t width, double* acc, std::int64_t w, std::int64_t t0,
                          std::int64_t t1, std::int64_t c0, const CoverageRowExtents* extents) {
@@ -311,6 +311,7 @@ void store_coverage_tile(std::uint8_t* channel, std::int64_t width, double* acc,
     double* src = acc + (r - t0) * w - c0;
     // Each interval stores where acc > 0 and re-zeroes it, so overlaps store once.
     for (int k = 0; k < e.n; ++k) Kernels::store_u8(dst, src, e.lo[k], e.hi[k]);
+    for (int k = 0; k < e.n_full; ++k) Kernels::fill_u8(dst + e.full_lo[k], e.full_hi[k] - e.full_lo[k]);
   }
 }
 
@@ -392,7 +393,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
             continue;
           }
           zero_acc((r1 - r0) * w);
-          for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].n = 0;
+          for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].clear();
           for_each_member([&](std::size_t j) {
             Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c1, acc, w, r0, c0, op, extents);
           });
@@ -408,7 +409,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
       CoverageSweep sweep(head, p, q);
       for (std::int64_t t0 = 0; t0 < height; t0 += tile_h) {
         const std::int64_t t1 = t0 + tile_h < height ? t0 + tile_h : height;
-        for (std::int64_t r = 0; r < t1 - t0; ++r) extents[r].n = 0;
+        for (std::int64_t r = 0; r < t1 - t0; ++r) extents[r].clear();
         bool drew = false;
         sweep.tile(t0, t1, [&](const CoverageQuad& quad) {
           std::int64_t r0 = t0, r1 = t1;

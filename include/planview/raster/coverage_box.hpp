@@ -192,10 +192,21 @@ PLANVIEW_ALWAYS_INLINE double piece_ramp(const CoveragePiece& p, double x) {
 /// Up to four column intervals [lo, hi) of one row that cover what boxes wrote (a
 /// fifth is merged into the last). They may overlap: the stores write only where
 /// the accumulator is > 0 and re-zero it, so a pixel is stored once.
+/// A kernel may also record up to four saturated spans [full_lo, full_hi): full
+/// columns of a row that lies wholly inside a box (height >= 1). Whatever else is
+/// combined into such a pixel, in any order, it ends at exactly 1 (min(1, x + 1) =
+/// max(x, 1) = 1 for x in [0, 1], and only values > 0 are combined), so the kernel
+/// leaves the accumulator alone there and the store writes 255 after the intervals.
 struct CoverageRowExtents {
   int n = 0;
+  int n_full = 0;
   std::int64_t lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0};
+  std::int64_t full_lo[4] = {0, 0, 0, 0}, full_hi[4] = {0, 0, 0, 0};
 
+  void clear() {
+    n = 0;
+    n_full = 0;
+  }
   void add(std::int64_t a, std::int64_t b) {
     if (n < 4) {
       lo[n] = a;
@@ -205,6 +216,14 @@ struct CoverageRowExtents {
       lo[3] = std::min(lo[3], a);
       hi[3] = std::max(hi[3], b);
     }
+  }
+  /// Records the saturated span [a, b); false (nothing recorded) when four are.
+  bool add_full(std::int64_t a, std::int64_t b) {
+    if (n_full == 4) return false;
+    full_lo[n_full] = a;
+    full_hi[n_full] = b;
+    ++n_full;
+    return true;
   }
 };
 
@@ -344,6 +363,8 @@ struct ScalarCoverageKernels {
       src[x] = 0;
     }
   }
+  /// dst[0, n) = 255 (a saturated span, CoverageRowExtents).
+  static void fill_u8(std::uint8_t* dst, std::int64_t n) { std::memset(dst, 255, static_cast<std::size_t>(n)); }
   /// draw_coverage_rows (below), the scalar reference.
   template <typename Acc, typename Op>
   static void draw_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
@@ -355,7 +376,9 @@ struct ScalarCoverageKernels {
 /// r_end), c in [c_begin, c_end), combining with op; pixel (r, c) is
 /// base[(r - r_origin) * stride + (c - c_origin)]. Touches only pixels that the box
 /// covers in part or whole (plus, on its outline, some pixels it covers by 0). When
-/// extents is given, extents[r - r_origin] receives the columns written in row r.
+/// extents is given, extents[r - r_origin] receives the columns written in row r (a SIMD
+/// kernel may record some full columns there as saturated spans instead of writing them:
+/// see CoverageRowExtents; the uint8 path stores them).
 template <typename Acc, typename Op>
 void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,

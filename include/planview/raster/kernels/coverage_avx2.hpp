@@ -443,18 +443,20 @@ PLANVIEW_ALWAYS_INLINE void combine8(Acc* dst, __m512d v, __mmask8 k, Op) {
   }
 }
 
+/// dst[0, n) = value, 64 bytes per masked store (short spans: no call, no tail loop).
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+inline void fill_bytes(std::uint8_t* dst, std::int64_t n, std::uint8_t value) {
+  const __m512i b = _mm512_set1_epi8(char(value));
+  for (std::int64_t x = 0; x < n; x += 64)
+    _mm512_mask_storeu_epi8(dst + x, n - x >= 64 ? ~__mmask64(0) : _bzhi_u64(~0ull, unsigned(n - x)), b);
+}
+
 /// op.fill(dst, n, a) for n >= 1, eight pixels per step (64 for StoreU8).
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 PLANVIEW_ALWAYS_INLINE void fill8(Acc* dst, std::int64_t n, double a, Op op) {
   if constexpr (std::is_same<Op, StoreU8>::value) {
-    const __m512i b = _mm512_set1_epi8(char(static_cast<std::uint8_t>(a * 255.0 + 0.5)));
-    std::int64_t x = 0;
-    do {
-      const std::int64_t left = n - x;
-      _mm512_mask_storeu_epi8(dst + x, left >= 64 ? ~__mmask64(0) : _bzhi_u64(~0ull, unsigned(left)), b);
-      x += 64;
-    } while (x < n);
+    fill_bytes(dst, n, static_cast<std::uint8_t>(a * 255.0 + 0.5));
     return;
   }
   const __m512d v = _mm512_set1_pd(a);
@@ -836,8 +838,14 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     } else {
       for (unsigned todo = blk.draw; todo; todo &= todo - 1) {
         const int i = __builtin_ctz(todo);
-        if (extents) extents[r0 + i - r_origin].add(std::int64_t(blk.cmin[i]), std::int64_t(blk.cmax[i]));
         const std::int64_t fb = std::int64_t(blk.ib[i]), fe = std::int64_t(blk.ie[i]);
+        if (extents) {
+          CoverageRowExtents& e = extents[r0 + i - r_origin];
+          e.add(std::int64_t(blk.cmin[i]), std::int64_t(blk.cmax[i]));
+          // A row wholly inside the box: its full columns end at 1, stored as 255 after the
+          // accumulator (CoverageRowExtents), which they leave alone.
+          if (fe > fb && blk.height[i] >= 1 && e.add_full(fb, fe)) continue;
+        }
         if (fe > fb) fill8(rows[i] + fb, fe - fb, blk.height[i] < 1 ? blk.height[i] : 1.0, op);
       }
     }
@@ -978,6 +986,8 @@ struct Avx512CoverageKernels : Avx2CoverageSetup {
   static void store_u8(std::uint8_t* dst, double* src, std::int64_t lo, std::int64_t hi) {
     avx512::coverage_store_u8(dst, src, lo, hi);
   }
+  /// dst[0, n) = 255 (a saturated span, CoverageRowExtents), 64 bytes per masked store.
+  static void fill_u8(std::uint8_t* dst, std::int64_t n) { avx512::fill_bytes(dst, n, 255); }
 };
 
 /// The AVX2 kernels of the coverage path.
@@ -994,6 +1004,8 @@ struct Avx2CoverageKernels : Avx2CoverageSetup {
   static void store_u8(std::uint8_t* dst, double* src, std::int64_t lo, std::int64_t hi) {
     avx2::coverage_store_u8(dst, src, lo, hi);
   }
+  /// dst[0, n) = 255 (a saturated span, CoverageRowExtents).
+  static void fill_u8(std::uint8_t* dst, std::int64_t n) { std::memset(dst, 255, static_cast<std::size_t>(n)); }
 };
 
 }  // namespace detail
