@@ -342,6 +342,12 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
   CoverageSharedRows shared[coverage_chunk];
   std::uint8_t cluster[coverage_chunk];
   bool tiled[coverage_chunk];
+  // The direct path's groups of boxes that share rows: group[slot] is the root of the box's
+  // group (none: it shares no row); a root's region of acc, rows and columns; drawn yet?
+  constexpr std::size_t none = coverage_chunk;
+  std::size_t group[coverage_chunk];
+  std::int64_t region[coverage_chunk][4];  // r0, r1, c0, c1
+  bool group_drawn[coverage_chunk];
   std::size_t p = 0;
   for (int c = 0; c < num_classes; ++c) {
     std::uint8_t* channel = out + plane * c;
@@ -357,16 +363,23 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
     const bool direct = Kernels::direct_u8 && !tail;
     bool any_tiled = !direct;  // do tiles accumulate anything?
     // Only kernel sets that write uint8 directly need the shared-row search.
+    // The direct path zeroes the channel row by row just ahead of the draws (rows [0, zeroed)
+    // are zero), so that each box draws into rows that are still in cache.
+    std::int64_t zeroed = 0;
+    auto zero_rows_to = [&](std::int64_t r) {
+      if (r <= zeroed) return;
+      zero_output(channel + zeroed * width, (r - zeroed) * width);
+      zeroed = r;
+    };
+    auto for_each_member = [&](std::size_t root, auto&& fn) {
+      for (std::size_t b = p; b < q; ++b)
+        if (group[head.keys[b] & 255] == root) fn(head.keys[b] & 255);
+    };
     if constexpr (Kernels::direct_u8)
       if (direct) {
-        // Before the channel is zeroed, which evicts the quads from L1.
         mark_shared_rows<Kernels>(head, p, q, shared, cluster);
-        zero_output(channel, plane);
         // Each group of boxes that share rows accumulates in one region of acc when its
         // shared rows and columns fit (one draw per box); else its boxes go by tiles.
-        // group[slot]: the root of the box's group, or none for a box that shares no row.
-        constexpr std::size_t none = coverage_chunk;
-        std::size_t group[coverage_chunk];
         for (std::size_t a = p; a < q; ++a) {
           const std::size_t i = head.keys[a] & 255;
           group[i] = shared[i].empty() ? none : cluster_root(cluster, i);
@@ -375,12 +388,8 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
         for (std::size_t a = p; a < q; ++a) {
           const std::size_t root = head.keys[a] & 255;
           if (group[root] != root) continue;  // not a group's root
-          auto for_each_member = [&](auto&& fn) {
-            for (std::size_t b = p; b < q; ++b)
-              if (group[head.keys[b] & 255] == root) fn(head.keys[b] & 255);
-          };
           std::int64_t r0 = height, r1 = 0, c0 = width, c1 = 0;
-          for_each_member([&](std::size_t j) {
+          for_each_member(root, [&](std::size_t j) {
             r0 = std::min(r0, shared[j].begin);
             r1 = std::max(r1, shared[j].end);
             // The box's columns widened by one, as in mark_shared_rows, within the grid.
@@ -389,16 +398,17 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
           });
           const std::int64_t w = c1 - c0;
           if (r1 - r0 > coverage_tile_rows || w <= 0 || (r1 - r0) * w > coverage_tile_pixels) {
-            for_each_member([&](std::size_t j) { tiled[j] = any_tiled = true; });
+            for_each_member(root, [&](std::size_t j) { tiled[j] = any_tiled = true; });
             continue;
           }
-          zero_acc((r1 - r0) * w);
-          for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].clear();
-          for_each_member([&](std::size_t j) {
-            Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c1, acc, w, r0, c0, op, extents);
-          });
-          store_coverage_tile<Kernels>(channel, width, acc, w, r0, r1, c0, extents);
+          region[root][0] = r0;
+          region[root][1] = r1;
+          region[root][2] = c0;
+          region[root][3] = c1;
+          group_drawn[root] = false;
         }
+        // The tiles sweep the whole channel.
+        if (any_tiled) zero_rows_to(height);
       }
     const std::int64_t tile_w = width < coverage_tile_pixels ? width : coverage_tile_pixels;
     const std::int64_t tile_h = std::min(coverage_tile_pixels / tile_w, coverage_tile_rows);
@@ -442,12 +452,29 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
         store_coverage_tile<Kernels>(channel, width, acc, w, t0, t1, c0, extents);
       }
     }
-    // The rows no other box reaches, straight into the channel.
+    // Boxes in order of their first row: the box's group (accumulated in its region of acc,
+    // then stored) when the box is its first, then the rows no other box reaches, straight
+    // into the channel; each after zeroing the channel up to the last row it writes.
     if constexpr (Kernels::direct_u8)
-      if (direct)
+      if (direct) {
         for (std::size_t a = p; a < q; ++a) {
           const CoverageQuad& quad = head.quad(a);
-          const CoverageSharedRows& s = shared[head.keys[a] & 255];
+          const std::size_t i = head.keys[a] & 255, root = group[i];
+          if (root != none && !tiled[i] && !group_drawn[root]) {
+            const std::int64_t r0 = region[root][0], r1 = region[root][1], c0 = region[root][2];
+            const std::int64_t w = region[root][3] - c0;
+            zero_rows_to(r1);
+            zero_acc((r1 - r0) * w);
+            for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].clear();
+            for_each_member(root, [&](std::size_t j) {
+              Kernels::draw_rows(head.quads[j], shared[j].begin, shared[j].end, c0, c0 + w, acc, w, r0, c0, op,
+                                 extents);
+            });
+            store_coverage_tile<Kernels>(channel, width, acc, w, r0, r1, c0, extents);
+            group_drawn[root] = true;
+          }
+          zero_rows_to(quad.row_end);
+          const CoverageSharedRows& s = shared[i];
           if (s.empty()) {
             Kernels::draw_rows(quad, quad.row_begin, quad.row_end, 0, width, channel, width, 0, 0, StoreU8{});
           } else {
@@ -455,6 +482,8 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
             Kernels::draw_rows(quad, s.end, quad.row_end, 0, width, channel, width, 0, 0, StoreU8{});
           }
         }
+        zero_rows_to(height);
+      }
     p = q;
   }
 }
