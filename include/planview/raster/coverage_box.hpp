@@ -190,8 +190,9 @@ PLANVIEW_ALWAYS_INLINE double piece_ramp(const CoveragePiece& p, double x) {
 }
 
 /// Up to four column intervals [lo, hi) of one row that cover what boxes wrote (a
-/// fifth is merged into the last). They may overlap: the stores write only where
-/// the accumulator is > 0 and re-zero it, so a pixel is stored once.
+/// fifth is merged into the last; so is one that meets the last or nearly). They may
+/// overlap and cover columns no box wrote (zeros): the stores write only where the
+/// accumulator is > 0 and re-zero it, so a pixel is stored once.
 /// A kernel may also record up to four saturated spans [full_lo, full_hi): full
 /// columns of a row that lies wholly inside a box (height >= 1). Whatever else is
 /// combined into such a pixel, in any order, it ends at exactly 1 (min(1, x + 1) =
@@ -207,8 +208,13 @@ struct CoverageRowExtents {
     n = 0;
     n_full = 0;
   }
+  /// Adds [a, b), merged into the last interval when they overlap or lie within 16 columns
+  /// of each other (the store then reads each column once, the gap's zeros at most one step).
   void add(std::int64_t a, std::int64_t b) {
-    if (n < 4) {
+    if (n > 0 && a <= hi[n - 1] + 16 && b + 16 >= lo[n - 1]) {
+      lo[n - 1] = std::min(lo[n - 1], a);
+      hi[n - 1] = std::max(hi[n - 1], b);
+    } else if (n < 4) {
       lo[n] = a;
       hi[n] = b;
       ++n;
