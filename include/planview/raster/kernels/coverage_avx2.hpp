@@ -730,6 +730,10 @@ PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& 
   }
 }
 
+/// The first two set bits of a 4-bit mask of edges, in order; 4 (no edge) past them.
+inline constexpr std::int8_t first_two_edges[16][2] = {{4, 4}, {0, 4}, {1, 4}, {0, 1}, {2, 4}, {0, 2}, {1, 2}, {0, 1},
+                                                       {3, 4}, {0, 3}, {1, 3}, {0, 1}, {2, 3}, {0, 2}, {1, 2}, {0, 1}};
+
 /// avx2::draw_coverage_rows eight rows at a time: each block of rows is set up at
 /// once (CoverageRowBlock) and its partial columns are evaluated with the rows in
 /// the lanes (draw_run): the left runs (in rows without full columns, the run of all
@@ -759,12 +763,21 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   const int down = _mm256_movemask_pd(box.down), sloped = _mm256_movemask_pd(box.sloped);
   const double cbd = double(c_begin), ced = double(c_end);
   CoverageRowBlock blocks[2];  // this block and the next, set up one block ahead
-  // The slots of each side's edges (CoverageBoxLanes), a missing one as edge 4,
-  // which is never present.
+  // The slots of each side's edges (CoverageBoxLanes' left_edge and right_edge), a missing
+  // one as edge 4, which is never present. From the sides' edge masks by table: branches on
+  // them, and 4-byte stores read back as one 8-byte load, stalled every call.
   int left_slot[4], right_slot[4];
-  for (int s = 0; s < box.slots; ++s) {
-    left_slot[s] = box.left_edge[s] >= 0 ? box.left_edge[s] : 4;
-    right_slot[s] = box.right_edge[s] >= 0 ? box.right_edge[s] : 4;
+  const int left_edges = down & sloped, right_edges = ~down & sloped & 15;
+  if (box.slots == 2) {
+    left_slot[0] = first_two_edges[left_edges][0];
+    left_slot[1] = first_two_edges[left_edges][1];
+    right_slot[0] = first_two_edges[right_edges][0];
+    right_slot[1] = first_two_edges[right_edges][1];
+  } else {
+    for (int k = 0; k < 4; ++k) {
+      left_slot[k] = (left_edges >> k & 1) ? k : 4;
+      right_slot[k] = (right_edges >> k & 1) ? k : 4;
+    }
   }
   CoverageRun left, right;
   right.with_base = true;
@@ -797,14 +810,16 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     left.set_columns(cmin, _mm512_mask_mov_pd(cmax, full, ib), draw);
     left.second_lanes = __mmask8(draw & ~full);
     // Each run sums the edges of its slots that meet the block (the others add +0).
+    // (Each slot is stored on its own: a copy of the array would read two 4-byte stores
+    // back as one 8-byte load, which stalls.)
     int n_left = 0, n_right = 0;
     for (int s = 0; s < box.slots; ++s) {
       left.first[n_left] = left_slot[s];
       n_left += (blk.present >> left_slot[s]) & 1;
       right.first[n_right] = right_slot[s];
+      left.second[n_right] = right_slot[s];
       n_right += (blk.present >> right_slot[s]) & 1;
     }
-    for (int s = 0; s < n_right; ++s) left.second[s] = right.first[s];
     left.n_first = n_left;
     left.n_second = left.second_lanes ? n_right : 0;
     // A left run starts at cmin, the floor of the least umin of its row's pieces, unless
