@@ -318,10 +318,10 @@ void store_coverage_tile(std::uint8_t* channel, std::int64_t width, double* acc,
 /// uint8 output: per channel and tile, accumulate the exact combined coverage in
 /// double, then zero the tile of the output and store round(255 * coverage) where boxes
 /// drew, re-zeroing acc there. With Kernels::direct_u8 (and no boxes beyond the
-/// head), the channel is zeroed at once, only the rows of boxes that may share
-/// pixels with another of their class accumulate, and every other row is drawn
-/// straight into the output (StoreU8: the same round(255 * a), as min(1, 0 + a) =
-/// max(0, a) = a for a in (0, 1]).
+/// head), only the rows of boxes that may share pixels with another of their class
+/// accumulate, and every other row is drawn straight into the output (StoreU8: the
+/// same round(255 * a), as min(1, 0 + a) = max(0, a) = a for a in (0, 1]); the boxes
+/// go in order of their first rows, and the channel is zeroed just ahead of them.
 template <typename Kernels, typename T, typename Class, typename Op>
 void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size_t* order, std::size_t n,
                         const PlanGrid<T>& grid, int num_classes, std::uint8_t* out, Op op) {
@@ -362,7 +362,6 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
     // Boxes beyond the head are not compared: with any, every box of the class accumulates.
     const bool direct = Kernels::direct_u8 && !tail;
     bool any_tiled = !direct;  // do tiles accumulate anything?
-    // Only kernel sets that write uint8 directly need the shared-row search.
     // The direct path zeroes the channel row by row just ahead of the draws (rows [0, zeroed)
     // are zero), so that each box draws into rows that are still in cache.
     std::int64_t zeroed = 0;
@@ -375,6 +374,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
       for (std::size_t b = p; b < q; ++b)
         if (group[head.keys[b] & 255] == root) fn(head.keys[b] & 255);
     };
+    // Only kernel sets that write uint8 directly need the shared-row search.
     if constexpr (Kernels::direct_u8)
       if (direct) {
         mark_shared_rows<Kernels>(head, p, q, shared, cluster);
