@@ -786,7 +786,14 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
   // and the row has no right run.)
   right.starts_at_zero = true;
   left.base = _mm512_setzero_pd();
-  Acc* rows[8];
+  // The block's row pointers, written with one vector store: draw_run reads them as one
+  // vector, which eight scalar stores could not forward to (a stall per run).
+  alignas(64) Acc* rows[8];
+  static_assert(sizeof(Acc*) == 8, "the row pointers are 64-bit lanes");
+  const std::int64_t row_bytes = stride * std::int64_t(sizeof(Acc));
+  const __m512i row_offsets = _mm512_set_epi64(7 * row_bytes, 6 * row_bytes, 5 * row_bytes, 4 * row_bytes,
+                                               3 * row_bytes, 2 * row_bytes, row_bytes, 0);
+  const __m512i lane_index = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
   alignas(64) std::uint8_t fill_byte[64];
   blocks[0].setup(vk, uk, slope, ramp, v_lo, v_hi, u_at_lo, u_at_hi, down, sloped, r_begin,
                   int(std::min<std::int64_t>(8, r_end - r_begin)), cbd, ced);
@@ -829,7 +836,13 @@ void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_
     right.set_columns(ie, cmax, full);
     right.base = _mm512_load_pd(blk.height);
     // Rows past the block's end point at its last row and draw nothing.
-    for (int i = 0; i < 8; ++i) rows[i] = base + (r0 + std::min(i, n_rows - 1) - r_origin) * stride - c_origin;
+    // (Integer arithmetic on the addresses: base + ((r0 + min(i, n_rows - 1) - r_origin) * stride - c_origin).)
+    const std::int64_t first_row = std::int64_t(reinterpret_cast<std::uintptr_t>(base)) +
+                                   ((r0 - r_origin) * stride - c_origin) * std::int64_t(sizeof(Acc));
+    const __m512i last = _mm512_set1_epi64(n_rows - 1);
+    _mm512_store_si512(reinterpret_cast<void*>(rows),
+                       _mm512_add_epi64(_mm512_set1_epi64(first_row),
+                                        _mm512_permutexvar_epi64(_mm512_min_epi64(lane_index, last), row_offsets)));
     if constexpr (std::is_same<Op, StoreU8>::value) {
       // The full columns, up to 64 per row at once (a length <= 0 writes nothing).
       const __m512d h1 = _mm512_min_pd(_mm512_load_pd(blk.height), _mm512_set1_pd(1.0));
