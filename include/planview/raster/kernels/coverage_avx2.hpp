@@ -665,11 +665,11 @@ PLANVIEW_ALWAYS_INLINE __m512d
 /// others), and each row's columns are written with one masked operation: StoreU8
 /// stores the nonzero bytes (a value that rounds to 0 leaves the zero already there),
 /// the others combine where the value is > 0.
-/// Not inlined: one copy serves both runs, which keeps the kernel small in the
-/// instruction caches.
+/// Inlined into both runs' calls (session 8: 0.7 µs faster than one shared copy on the
+/// paper scene, and no slower after a gap, when the instruction caches are cold).
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,avx512vl,bmi2")
-PLANVIEW_NOINLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& run, Acc* const* rows, Op op) {
+PLANVIEW_ALWAYS_INLINE void draw_run(const CoverageRowBlock& blk, const CoverageRun& run, Acc* const* rows, Op op) {
   const __m512d zero = _mm512_setzero_pd();
   __m512d before = run.starts_at_zero ? zero : run_area(blk, run, 0);
   // StoreU8: rows 2 h and 2 h + 1 store from the 16 bytes [16 h, 16 h + 16) of the
@@ -741,7 +741,7 @@ inline constexpr std::int8_t first_two_edges[16][2] = {{4, 4}, {0, 4}, {1, 4}, {
 /// few branches depend on the rows. Same operations per lane as the scalar kernels,
 /// so the same bits.
 template <typename Acc, typename Op>
-PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,avx512vl,bmi2")
 void draw_coverage_rows(const CoverageQuad& q, std::int64_t r_begin, std::int64_t r_end, std::int64_t c_begin,
                         std::int64_t c_end, Acc* base, std::int64_t stride, std::int64_t r_origin,
                         std::int64_t c_origin, Op op, CoverageRowExtents* extents) {
