@@ -75,6 +75,14 @@ PLANVIEW_TARGET("avx512f") double fma_burst(double micros) {
 PLANVIEW_AVX512_WARNINGS_END
 #endif
 
+/// One uint8 render of scene sc into out: coverage (mode 1) or binary (mode 0).
+void render(const planview::bench::Scene& sc, int mode, std::uint8_t* out) {
+  if (mode == 1)
+    planview::render_coverage(sc.boxes.data(), sc.classes.data(), sc.size(), sc.grid, sc.num_classes, out);
+  else
+    planview::render_boxes(sc.boxes.data(), sc.classes.data(), sc.size(), sc.grid, sc.num_classes, out);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -107,12 +115,7 @@ int main(int argc, char** argv) {
           for (int k = 0; k < calls; ++k) {
             const planview::bench::Scene& sc = scenes[static_cast<std::size_t>(k)];
             const auto t0 = Clock::now();
-            if (mode == 1)
-              planview::render_coverage(sc.boxes.data(), sc.classes.data(), sc.size(), sc.grid, sc.num_classes,
-                                        out.data());
-            else
-              planview::render_boxes(sc.boxes.data(), sc.classes.data(), sc.size(), sc.grid, sc.num_classes,
-                                     out.data());
+            render(sc, mode, out.data());
             if (pass == 1) times[mode][g][k].push_back(micros_since(t0));
           }
         }
@@ -141,7 +144,7 @@ int main(int argc, char** argv) {
     for (int g = 0; g < 2; ++g) {
       for (int k = 0; k < calls; ++k) {  // the streak before: no gap within
         const planview::bench::Scene& sc = scenes[static_cast<std::size_t>(k)];
-        planview::render_coverage(sc.boxes.data(), sc.classes.data(), sc.size(), sc.grid, sc.num_classes, out.data());
+        render(sc, 1, out.data());
       }
       if (g == 1) planview::bench::idle(3000.0);
       const int probed = (s % (long_calls / probe_every)) * probe_every;
@@ -149,7 +152,7 @@ int main(int argc, char** argv) {
         const planview::bench::Scene& sc = scenes[static_cast<std::size_t>(k % calls)];
         if (k == probed) probe_ns[g][k].push_back(clock_probe());
         const auto t0 = Clock::now();
-        planview::render_coverage(sc.boxes.data(), sc.classes.data(), sc.size(), sc.grid, sc.num_classes, out.data());
+        render(sc, 1, out.data());
         call_us[g][k].push_back(micros_since(t0));
       }
     }

@@ -174,7 +174,8 @@ def test_orientation_score_hand_values():
 def test_orientation_score_of_yaws_whose_difference_overflows():
     # Finite yaws near the largest double, of opposite signs (the fuzzer's find): pred - gt
     # overflows to -inf in double. Reference: the exact difference in 700-digit arithmetic.
-    mpmath = pytest.importorskip("mpmath")
+    import mpmath  # a test dependency (pyproject's test extra): missing, the test fails
+
     pred = [-1.7976931348623155e308, 1.7976931348623157e308, 0.5]
     gt = [5.8966000241352426e299, -1.5e308, 0.5]
     with mpmath.workdps(700):

@@ -343,11 +343,14 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
   std::uint8_t cluster[coverage_chunk];
   bool tiled[coverage_chunk];
   // The direct path's groups of boxes that share rows: group[slot] is the root of the box's
-  // group (none: it shares no row); a root's region of acc, rows and columns; drawn yet?
+  // group (none: it shares no row); region[root], the group's rows and columns of acc.
   constexpr std::size_t none = coverage_chunk;
+  struct GroupRegion {
+    std::int64_t r0, r1, c0, c1;
+    bool drawn;
+  };
   std::size_t group[coverage_chunk];
-  std::int64_t region[coverage_chunk][4];  // r0, r1, c0, c1
-  bool group_drawn[coverage_chunk];
+  GroupRegion region[coverage_chunk];
   std::size_t p = 0;
   for (int c = 0; c < num_classes; ++c) {
     std::uint8_t* channel = out + plane * c;
@@ -401,11 +404,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
             for_each_member(root, [&](std::size_t j) { tiled[j] = any_tiled = true; });
             continue;
           }
-          region[root][0] = r0;
-          region[root][1] = r1;
-          region[root][2] = c0;
-          region[root][3] = c1;
-          group_drawn[root] = false;
+          region[root] = GroupRegion{r0, r1, c0, c1, false};
         }
         // The tiles sweep the whole channel.
         if (any_tiled) zero_rows_to(height);
@@ -460,9 +459,9 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
         for (std::size_t a = p; a < q; ++a) {
           const CoverageQuad& quad = head.quad(a);
           const std::size_t i = head.keys[a] & 255, root = group[i];
-          if (root != none && !tiled[i] && !group_drawn[root]) {
-            const std::int64_t r0 = region[root][0], r1 = region[root][1], c0 = region[root][2];
-            const std::int64_t w = region[root][3] - c0;
+          if (root != none && !tiled[i] && !region[root].drawn) {
+            const std::int64_t r0 = region[root].r0, r1 = region[root].r1, c0 = region[root].c0;
+            const std::int64_t w = region[root].c1 - c0;
             zero_rows_to(r1);
             zero_acc((r1 - r0) * w);
             for (std::int64_t r = 0; r < r1 - r0; ++r) extents[r].clear();
@@ -471,7 +470,7 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
                                  extents);
             });
             store_coverage_tile<Kernels>(channel, width, acc, w, r0, r1, c0, extents);
-            group_drawn[root] = true;
+            region[root].drawn = true;
           }
           zero_rows_to(quad.row_end);
           const CoverageSharedRows& s = shared[i];

@@ -1033,7 +1033,7 @@ struct Avx2CoverageKernels : Avx2CoverageSetup {
     avx2::coverage_store_u8(dst, src, lo, hi);
   }
   /// dst[0, n) = 255 (a saturated span, CoverageRowExtents).
-  static void fill_u8(std::uint8_t* dst, std::int64_t n) { std::memset(dst, 255, static_cast<std::size_t>(n)); }
+  static void fill_u8(std::uint8_t* dst, std::int64_t n) { ScalarCoverageKernels::fill_u8(dst, n); }
 };
 
 }  // namespace detail
