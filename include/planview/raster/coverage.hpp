@@ -19,6 +19,7 @@
 #include <type_traits>
 
 #include "planview/box.hpp"
+#include "planview/detail/uninitialized.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/coverage_box.hpp"
 #include "planview/raster/dispatch.hpp"
@@ -49,10 +50,10 @@ static_assert(coverage_chunk <= 256 && max_pixels_per_channel < (std::int64_t(1)
 /// The first coverage_chunk boxes, set up and sorted by (class, first row), so that
 /// a sweep over row tiles visits only the boxes that reach each tile.
 struct CoverageHead {
-  CoverageQuad quads[coverage_chunk];
-  std::uint64_t keys[coverage_chunk];  // class << 40 | row_begin << 8 | slot
-  std::size_t size = 0;                // non-empty boxes in keys
-  std::size_t head = 0;                // boxes looked at, min(n, coverage_chunk)
+  UninitializedArray<CoverageQuad, coverage_chunk> quads;  // [0, size) set up
+  std::uint64_t keys[coverage_chunk];                      // class << 40 | row_begin << 8 | slot
+  std::size_t size = 0;                                    // non-empty boxes in keys
+  std::size_t head = 0;                                    // boxes looked at, min(n, coverage_chunk)
 
   /// Sets up the boxes with Kernels::setup_quads4, four at a time, and
   /// Kernels::setup_quad (the same quads for every kernel set).
@@ -338,8 +339,8 @@ void render_coverage_u8(const T* boxes_n5, const Class* classes, const std::size
     std::memset(acc, 0, sizeof(double) * static_cast<std::size_t>(count));
     acc_zero = count == coverage_tile_pixels;
   };
-  CoverageRowExtents extents[coverage_tile_rows];
-  CoverageSharedRows shared[coverage_chunk];
+  UninitializedArray<CoverageRowExtents, coverage_tile_rows> extents;  // cleared per tile and group
+  UninitializedArray<CoverageSharedRows, coverage_chunk> shared;       // set per class by mark_shared_rows
   std::uint8_t cluster[coverage_chunk];
   bool tiled[coverage_chunk];
   // The direct path's groups of boxes that share rows: group[slot] is the root of the box's

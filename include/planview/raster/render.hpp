@@ -19,6 +19,7 @@
 
 #include "planview/box.hpp"
 #include "planview/detail/config.hpp"
+#include "planview/detail/uninitialized.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/box_spans.hpp"
 #include "planview/raster/dispatch.hpp"
@@ -100,7 +101,7 @@ void render_frame(SimdBackend backend, const T* boxes_n5, const Class* classes, 
   };
 
   // Stage 1 for the first chunk; keys sort by (channel, first row, slot) and skip empty boxes.
-  BoxSpans<T> spans[fused_chunk];
+  UninitializedArray<BoxSpans<T>, fused_chunk> spans;  // setup writes [0, head)
   std::uint64_t keys[fused_chunk];
   const std::size_t head = n < fused_chunk ? n : fused_chunk;
   setup_kernel(backend, boxes_n5)(boxes_n5, order, head, g, spans);
