@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -66,11 +67,11 @@ inline OutType dtype_arg(const py::object& dtype) {
 
 /// The output array: the caller's `out` after checks, or a new one (of `fallback`
 /// when no dtype is given).
-inline py::array prepare_out(const py::object& out, const py::object& dtype, const std::vector<py::ssize_t>& shape,
+inline py::array prepare_out(const py::object& out, const py::object& dtype, std::initializer_list<py::ssize_t> shape,
                              OutType& type, OutType fallback = OutType::u8) {
   if (out.is_none()) {
     type = dtype.is_none() ? fallback : dtype_arg(dtype);
-    return py::array(dtype_of(type), shape);
+    return py::array(dtype_of(type), std::vector<py::ssize_t>(shape));
   }
   if (!py::isinstance<py::array>(out))
     throw py::type_error("out: expected a numpy array (use tensor.numpy() for a torch tensor)");
@@ -79,8 +80,9 @@ inline py::array prepare_out(const py::object& out, const py::object& dtype, con
   if (!dtype.is_none() && dtype_arg(dtype) != type)
     throw py::type_error("out: dtype " + std::string(py::str(arr.dtype())) + " differs from the dtype argument");
   bool same = static_cast<std::size_t>(arr.ndim()) == shape.size();
-  for (std::size_t i = 0; same && i < shape.size(); ++i) same = arr.shape(i) == shape[i];
-  if (!same) throw py::value_error("out: expected shape " + shape_text(shape));
+  py::ssize_t axis = 0;
+  for (auto it = shape.begin(); same && it != shape.end(); ++it) same = arr.shape(axis++) == *it;
+  if (!same) throw py::value_error("out: expected shape " + shape_text(std::vector<py::ssize_t>(shape)));
   if (!(arr.flags() & py::array::c_style)) throw py::value_error("out: must be C-contiguous");
   if (!arr.writeable()) throw py::value_error("out: is read-only");
   return arr;
@@ -113,8 +115,12 @@ inline void check_output_size(std::int64_t frames, int num_classes, const PlanGr
 
 /// The grid argument: a PlanGrid, or TypeError.
 inline const PlanGrid<double>& grid_arg(py::handle h) {
-  if (!py::isinstance<PlanGrid<double>>(h)) throw py::type_error("grid: expected a planview.PlanGrid");
-  return h.cast<const PlanGrid<double>&>();
+  // PlanGrid's pybind11 type record, looked up once: isinstance and cast would each
+  // hash its type name again on every call.
+  static const py::detail::type_info* const grid_type = py::detail::get_type_info(typeid(PlanGrid<double>), true);
+  py::detail::type_caster_generic caster(grid_type);
+  if (!caster.load(h, false) || !caster.value) throw py::type_error("grid: expected a planview.PlanGrid");
+  return *static_cast<const PlanGrid<double>*>(caster.value);
 }
 
 /// An integer argument (int or anything with __index__, not bool, not None).

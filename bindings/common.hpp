@@ -19,6 +19,21 @@ void bind_front_depth(py::module_& m);
 void bind_layers(py::module_& m);
 void bind_diff(py::module_& m);
 
+/// Whether h is a C-contiguous numpy array of T's own dtype number in native byte
+/// order, usable without conversion. Read off the array's descriptor: isinstance on
+/// py::array_t<T> builds a dtype and asks numpy whether it casts (tens of ns, paid by
+/// every argument of every per-sample call). An equivalent dtype of another number
+/// (int64 as 'q'), a list or a strided view is not matched and takes the converting path.
+template <typename T>
+inline bool is_native_array(py::handle h) {
+  if (!py::detail::npy_api::get().PyArray_Check_(h.ptr())) return false;
+  const auto* arr = py::detail::array_proxy(h.ptr());
+  const auto* descr = py::detail::array_descriptor_proxy(arr->descr);
+  return descr->type_num == py::detail::npy_format_descriptor<T>::value &&
+         (descr->byteorder == '=' || descr->byteorder == '|') &&
+         (arr->flags & py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_) != 0;
+}
+
 /// `obj` as a C-contiguous float64 array, or TypeError naming `name` when it is not numeric.
 inline py::array_t<double, py::array::c_style> as_float64(const py::handle& obj, const char* name) {
   py::array arr = py::array::ensure(obj);

@@ -26,7 +26,7 @@ inline py::ssize_t PyArray_DIM0_(const py::handle& h) { return py::reinterpret_b
 
 /// An (N, 5) float64 box array; an empty sequence counts as zero boxes.
 ArrayD convert_boxes(const py::handle& boxes) {
-  if (py::isinstance<ArrayD>(boxes)) {  // the common case, no conversion
+  if (is_native_array<double>(boxes)) {  // the common case, no conversion
     ArrayD arr = py::reinterpret_borrow<ArrayD>(boxes);
     if (arr.ndim() == 2 && arr.shape(1) == 5) return arr;
   }
@@ -41,9 +41,7 @@ ArrayD convert_boxes(const py::handle& boxes) {
 /// types are converted; int32 and int64 cross without a copy). Values are checked
 /// in C++ before anything is written.
 py::array convert_ids(const py::handle& obj, std::size_t n, const char* name) {
-  using I32 = py::array_t<std::int32_t, py::array::c_style>;
-  using I64 = py::array_t<std::int64_t, py::array::c_style>;
-  if ((py::isinstance<I64>(obj) || py::isinstance<I32>(obj)) && PyArray_NDIM_(obj) == 1 &&
+  if ((is_native_array<std::int64_t>(obj) || is_native_array<std::int32_t>(obj)) && PyArray_NDIM_(obj) == 1 &&
       static_cast<std::size_t>(PyArray_DIM0_(obj)) == n)
     return py::reinterpret_borrow<py::array>(obj);  // the common case, no conversion
   py::array arr = py::array::ensure(obj);
@@ -119,11 +117,14 @@ py::object render_impl(py::handle boxes, py::handle classes, const GridD& grid, 
   if (with_values && combine_ == Combine::sum)
     throw py::value_error("combine: per-box values take 'max' (the default) or 'overwrite', not 'sum'");
   const CoverageCombine combine = combine_ == Combine::max ? CoverageCombine::max : CoverageCombine::sum;
-  ArrayD vals;
+  py::object vals;  // a default ArrayD would allocate an empty array on every call
+  const double* vals_data = nullptr;
   if (with_values) {
-    vals = as_float64(values, "values");
-    if (vals.ndim() != 1 || static_cast<std::size_t>(vals.size()) != n)
+    ArrayD v = as_float64(values, "values");
+    if (v.ndim() != 1 || static_cast<std::size_t>(v.size()) != n)
       throw py::value_error("values: expected shape (" + std::to_string(n) + ",), one per box");
+    vals_data = v.data();
+    vals = std::move(v);
   }
   const ValueCombine value_combine = combine_ == Combine::overwrite ? ValueCombine::overwrite : ValueCombine::max;
   OutType type;
@@ -139,7 +140,7 @@ py::object render_impl(py::handle boxes, py::handle classes, const GridD& grid, 
     // render_boxes and render_coverage check the values (NaN, sizes, ids) before they write anything.
     py::gil_scoped_release release;
     if (with_values) {
-      render_box_values(b.data(), cls, vals.data(), n, grid, num_classes, dst, value_combine);
+      render_box_values(b.data(), cls, vals_data, n, grid, num_classes, dst, value_combine);
     } else if (!coverage) {
       render_boxes(b.data(), cls, n, grid, num_classes, dst);
     } else if constexpr (!std::is_same<std::remove_pointer_t<decltype(dst)>, bool>::value) {

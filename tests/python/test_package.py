@@ -288,7 +288,7 @@ def test_concurrent_renders_are_independent():
             assert np.array_equal(img, ref)
 
 
-@pytest.mark.parametrize("order", ["C", "F", "strided", "float32", "int", "list"])
+@pytest.mark.parametrize("order", ["C", "F", "strided", "float32", "int", "list", "swapped", "longlong"])
 def test_box_and_class_inputs_are_converted(order):
     rng = np.random.default_rng(900)
     boxes = np.column_stack(
@@ -315,6 +315,11 @@ def test_box_and_class_inputs_are_converted(order):
         b, c = boxes.astype(np.int64), classes.astype(np.uint64)
     elif order == "list":
         b, c = boxes.tolist(), classes.tolist()
+    elif order == "swapped":  # non-native byte order: same values, converted (not read as native)
+        swapped = ">" if np.little_endian else "<"
+        b, c = boxes.astype(swapped + "f8"), classes.astype(swapped + "i8")
+    elif order == "longlong":  # int64 under another dtype number ('q' beside 'l')
+        b, c = boxes, classes.astype(np.longlong)
     else:
         b, c = boxes, classes.astype(np.int32)
     assert np.array_equal(pv.render(b, c, grid, 3), ref)
