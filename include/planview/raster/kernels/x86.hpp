@@ -71,17 +71,23 @@ struct FourRowSpans {
     rv = _mm256_set_pd(r0 + 3.0, r0 + 2.0, r0 + 1.0, r0);
   }
 
-  /// The column limits [b[k], e[k]) of the current four rows, clamped to [0, W].
-  PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE void limits(std::int32_t* b, std::int32_t* e) const {
+  /// The column limits [b, e) of the current four rows (lane k: row r + k), clamped to [0, W].
+  PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE void limits(__m128i& b, __m128i& e) const {
     const __m256d zero = _mm256_setzero_pd();
     __m256d lo = _mm256_max_pd(_mm256_add_pd(l0, _mm256_mul_pd(k0, rv)), _mm256_add_pd(l1, _mm256_mul_pd(k1, rv)));
     __m256d hi = _mm256_min_pd(_mm256_add_pd(h0, _mm256_mul_pd(k0, rv)), _mm256_add_pd(h1, _mm256_mul_pd(k1, rv)));
     lo = _mm256_min_pd(_mm256_max_pd(lo, zero), cols);
     hi = _mm256_max_pd(_mm256_min_pd(hi, cols), zero);
-    _mm_store_si128(reinterpret_cast<__m128i*>(b),
-                    _mm256_cvttpd_epi32(_mm256_round_pd(lo, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
-    _mm_store_si128(reinterpret_cast<__m128i*>(e),
-                    _mm256_cvttpd_epi32(_mm256_round_pd(hi, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)));
+    b = _mm256_cvttpd_epi32(_mm256_round_pd(lo, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC));
+    e = _mm256_cvttpd_epi32(_mm256_round_pd(hi, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC));
+  }
+
+  /// The same limits, stored to b[0, 4) and e[0, 4).
+  PLANVIEW_TARGET("avx2") PLANVIEW_ALWAYS_INLINE void limits(std::int32_t* b, std::int32_t* e) const {
+    __m128i vb, ve;
+    limits(vb, ve);
+    _mm_store_si128(reinterpret_cast<__m128i*>(b), vb);
+    _mm_store_si128(reinterpret_cast<__m128i*>(e), ve);
   }
 
   /// Moves on to the next four rows.
@@ -143,6 +149,48 @@ namespace avx512 {
 
 PLANVIEW_AVX512_WARNINGS_BEGIN
 
+/// fill_box for one-byte outputs: each step computes its four rows' store masks and
+/// offsets together in vector registers, then writes each row with one 64-byte masked
+/// store. There is no branch on a span's length or emptiness, nor on how many of the
+/// four rows lie before row_end (rows past it get mask 0): those branches mispredicted
+/// at the ends of every box. A step with a span longer than 64 bytes stores row by row.
+PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
+PLANVIEW_ALWAYS_INLINE void fill_box_bytes(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t row_end,
+                                           unsigned char* channel, std::int64_t width, __m512i value) {
+  avx2::FourRowSpans spans(s, row_begin);
+  const __m256i lane = _mm256_set_epi64x(3, 2, 1, 0), one = _mm256_set1_epi64x(1), full = _mm256_set1_epi64x(64);
+  __m256i row_offset =
+      _mm256_add_epi64(_mm256_set1_epi64x(row_begin * width), _mm256_set_epi64x(3 * width, 2 * width, width, 0));
+  const __m256i step = _mm256_set1_epi64x(4 * width);
+  alignas(32) std::uint64_t masks[4], offsets[4];
+  for (std::int64_t r = row_begin; r < row_end; r += 4, spans.next(), row_offset = _mm256_add_epi64(row_offset, step)) {
+    __m128i b, e;
+    spans.limits(b, e);
+    const __m256i length = _mm256_cvtepi32_epi64(_mm_max_epi32(_mm_sub_epi32(e, b), _mm_setzero_si128()));
+    // Rows past row_end: mask 0 and offset 0 (the channel's first byte, never written).
+    const __m256i live = _mm256_cmpgt_epi64(_mm256_set1_epi64x(row_end - r), lane);
+    const __m256i offset = _mm256_and_si256(_mm256_add_epi64(row_offset, _mm256_cvtepi32_epi64(b)), live);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(offsets), offset);
+    if (_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_and_si256(_mm256_cmpgt_epi64(length, full), live)))) {
+      _mm256_store_si256(reinterpret_cast<__m256i*>(masks), _mm256_and_si256(length, live));  // lengths here
+      for (int k = 0; k < 4; ++k) {
+        unsigned char* p = channel + offsets[k];
+        std::uint64_t bytes = masks[k];
+        for (; bytes > 64; p += 64, bytes -= 64) _mm512_storeu_si512(p, value);
+        _mm512_mask_storeu_epi8(p, _bzhi_u64(~0ull, unsigned(bytes)), value);
+      }
+      continue;
+    }
+    // (1 << n) - 1 is the mask of the first n bytes; n = 64 shifts out to 0, giving all ones.
+    _mm256_store_si256(reinterpret_cast<__m256i*>(masks),
+                       _mm256_and_si256(_mm256_sub_epi64(_mm256_sllv_epi64(one, length), one), live));
+    _mm512_mask_storeu_epi8(channel + offsets[0], masks[0], value);
+    _mm512_mask_storeu_epi8(channel + offsets[1], masks[1], value);
+    _mm512_mask_storeu_epi8(channel + offsets[2], masks[2], value);
+    _mm512_mask_storeu_epi8(channel + offsets[3], masks[3], value);
+  }
+}
+
 /// The AVX-512 kernel: the AVX2 kernel's row arithmetic (four rows per step, which
 /// measured faster than eight on short boxes), with each span written by 64-byte
 /// masked stores (AVX-512BW): one store for a span of up to 64 bytes, with no branch
@@ -151,9 +199,13 @@ template <typename Out>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,bmi2")
 void fill_box(const BoxSpans<double>& s, std::int64_t row_begin, std::int64_t row_end, Out* channel, std::int64_t width,
               const ConstantBlock<Out>& block) {
-  avx2::FourRowSpans spans(s, row_begin);
   // 64 bytes of the value: the block repeated; every span starts on an element boundary.
   const __m512i value = _mm512_broadcast_i64x4(_mm256_load_si256(reinterpret_cast<const __m256i*>(block.bytes)));
+  if constexpr (sizeof(Out) == 1) {
+    fill_box_bytes(s, row_begin, row_end, reinterpret_cast<unsigned char*>(channel), width, value);
+    return;
+  }
+  avx2::FourRowSpans spans(s, row_begin);
   alignas(16) std::int32_t b[4], e[4];
   for (std::int64_t r = row_begin; r < row_end; r += 4, spans.next()) {
     spans.limits(b, e);
