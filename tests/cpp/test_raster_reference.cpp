@@ -116,6 +116,45 @@ TEMPLATE_TEST_CASE("render_boxes matches the reference on scenes of hundreds of 
   for (std::size_t w = 0; w < ways; ++w) report(st[w], render_way_name(int(w)) + ", large scenes");
 }
 
+TEMPLATE_TEST_CASE("render_boxes: short and tall boxes at every place relative to the zeroing tiles",
+                   "[raster][reference]", float, double) {
+  // Grids wider than the small random ones, so that a channel spans many zeroing tiles
+  // (16 KB of rows each): boxes from one row to several tiles tall, axis-aligned ones
+  // (whose slab parallel to the rows admits whole rows, so a row drawn outside the box
+  // shows) and rotated ones, alone or among others, drawn whole or tile by tile.
+  using T = TestType;
+  std::mt19937_64 rng(std::is_same<T, float>::value ? 13013 : 14014);
+  const std::size_t ways = static_cast<std::size_t>(num_render_ways());
+  std::vector<Stats> st8(ways), stf(ways);
+  const std::int64_t widths[] = {512, 300, 1024, 129};
+  for (int gi = 0; gi < 200; ++gi) {
+    Scene<T> s;
+    const std::int64_t w = widths[gi % 4], h = 64 + std::int64_t(rng() % 400);
+    s.grid = planview::PlanGrid<T>(h, w, T(-0.5) * T(w), T(0.5) * T(w), T(0), T(h));  // 1 m pixels
+    s.num_classes = 1 + gi % 2;
+    const int n = 2 + int(rng() % 12);
+    const UniformReal unit(0, 1);
+    for (int i = 0; i < n; ++i) {
+      // Heights in rows up to five tiles of uint8 output; centres anywhere along the rows.
+      const long double rows = 1 + unit(rng) * (gi % 3 == 0 ? 8 : 5 * 16384.0L / static_cast<long double>(w));
+      const long double yaw = rng() % 2 ? kPi / 2 * static_cast<long double>(rng() % 4) : unit(rng) * 2 * kPi;
+      const bool along = rng() % 2;  // the long side along the rows or across them
+      const T length = T(along ? rows : 1 + unit(rng) * 30), width = T(along ? 1 + unit(rng) * 30 : rows);
+      s.boxes.push_back({T((unit(rng) - 0.5L) * w), T(unit(rng) * h), T(yaw), length, width});
+      s.classes.push_back(std::int32_t(rng() % std::uint64_t(s.num_classes)));
+    }
+    s.flat = flatten(s.boxes);
+    const auto ref = s.reference();
+    const std::string what = describe(s.grid) + " with " + std::to_string(n) + " boxes";
+    check_scene_all_ways<T, std::uint8_t>(s, ref, st8, what + " (uint8)");
+    check_scene_all_ways<T, float>(s, ref, stf, what + " (float)");
+  }
+  for (std::size_t w = 0; w < ways; ++w) {
+    report(st8[w], render_way_name(int(w)) + ", tiled uint8 scenes");
+    report(stf[w], render_way_name(int(w)) + ", tiled float scenes");
+  }
+}
+
 TEST_CASE("every SIMD backend gives bit-identical output", "[raster][simd]") {
   std::mt19937_64 rng(9009);
   const int ways = num_render_ways();
