@@ -91,6 +91,14 @@ TEST_CASE("render_batch rejects bad frame indices and batch sizes and writes not
   rejected(neg, 2, "frame_index");
   rejected(high, 2, "frame_index");
   rejected(nullptr, 2, "frame_index");
+  // A uint64 index above INT64_MAX is out of range too (it used to pass as negative, and was written
+  // far outside the batch).
+  const std::uint64_t beyond[2] = {0, (std::uint64_t(1) << 63) + 1};
+  Buffer<float> untouched(64, sentinel<float>());
+  require_invalid_argument(
+      [&] { planview::render_batch(boxes.data(), cls.data(), beyond, 2, 2, g, 1, untouched.begin(), 2); },
+      "frame_index");
+  CHECK(all_sentinel(untouched));
   // n == 0 needs no pointers; every frame is zeroed.
   std::vector<double> out(32, 4.0);
   planview::render_batch(static_cast<const double*>(nullptr), static_cast<const std::int32_t*>(nullptr),

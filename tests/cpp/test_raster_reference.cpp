@@ -209,5 +209,8 @@ TEST_CASE("render_boxes accepts class ids of any integer type", "[raster]") {
   pvtest::require_invalid_argument([&] { planview::render_boxes(box, &big, 1, g, 2, out.data()); }, "classes");
   pvtest::require_invalid_argument([&] { planview::render_boxes(box, &huge, 1, g, 2, out.data()); }, "classes");
   pvtest::require_invalid_argument([&] { planview::render_boxes(box, &neg, 1, g, 2, out.data()); }, "classes");
+  // A uint64 id above INT64_MAX: it used to pass as negative and was drawn far outside the output.
+  const std::uint64_t beyond = (std::uint64_t(1) << 63) + 1;
+  pvtest::require_invalid_argument([&] { planview::render_boxes(box, &beyond, 1, g, 2, out.data()); }, "classes");
   CHECK(std::count(out.begin(), out.end(), 7) == 8);
 }

@@ -30,6 +30,44 @@ PLANVIEW_FP_EXACT_BEGIN
 
 namespace planview {
 
+namespace detail {
+
+/// Whether the integer id lies in [0, count), count >= 1, for any integer type: compared
+/// as unsigned after the sign test, so that a uint64 id above INT64_MAX cannot pass as
+/// negative (a cast to int64 would wrap it).
+template <typename I>
+constexpr bool id_in_range(I id, std::int64_t count) {
+  if constexpr (std::is_signed<I>::value) {
+    if (id < 0) return false;
+  }
+  return static_cast<std::uint64_t>(id) < static_cast<std::uint64_t>(count);
+}
+
+/// check_render_args' per-box conditions in one pass without early exit, for the common
+/// case that they hold (a branch per value costs about as much as the check itself):
+/// x * 0 is 0 for finite x and NaN for an infinity or NaN, so a sum of such products is 0
+/// exactly when every value is finite.
+template <typename T, typename Class>
+bool boxes_and_ids_valid(const T* boxes_n5, const Class* classes, std::size_t n, int num_classes) {
+  constexpr std::size_t lanes = 8;  // independent sums, so that the additions overlap
+  T zero[lanes] = {};
+  const std::size_t values = 5 * n;
+  std::size_t i = 0;
+  for (; i + lanes <= values; i += lanes)
+    for (std::size_t j = 0; j < lanes; ++j) zero[j] += boxes_n5[i + j] * T(0);
+  for (; i < values; ++i) zero[0] += boxes_n5[i] * T(0);
+  T sum = T(0);
+  for (std::size_t j = 0; j < lanes; ++j) sum += zero[j];
+  bool ok = sum == T(0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const T* b = boxes_n5 + 5 * k;
+    ok &= (b[3] > T(0)) & (b[4] > T(0)) & id_in_range(classes[k], num_classes);
+  }
+  return ok;
+}
+
+}  // namespace detail
+
 /// Throws std::invalid_argument, naming the argument, unless: grid is valid,
 /// 1 <= num_classes <= 2^20, every box (rows of 5 scalars x, y, yaw, length, width)
 /// is finite with length > 0 and width > 0, and every class id lies in
@@ -44,6 +82,8 @@ void check_render_args(const T* boxes_n5, const Class* classes, std::size_t n, c
   if (num_classes > (1 << 20)) throw std::invalid_argument("num_classes: more than 2^20 channels");
   if (n > 0 && (boxes_n5 == nullptr || classes == nullptr))
     throw std::invalid_argument("boxes: null pointer with n > 0");
+  if (detail::boxes_and_ids_valid(boxes_n5, classes, n, num_classes)) return;
+  // Something is wrong: find the first bad row or id, for the message.
   for (std::size_t i = 0; i < n; ++i) {
     const T* b = boxes_n5 + 5 * i;
     if (!(std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]) && std::isfinite(b[3]) &&
@@ -51,7 +91,7 @@ void check_render_args(const T* boxes_n5, const Class* classes, std::size_t n, c
       throw std::invalid_argument("boxes: row " + std::to_string(i) + " is not finite");
     if (!(b[3] > T(0)) || !(b[4] > T(0)))
       throw std::invalid_argument("boxes: row " + std::to_string(i) + " has a length or width that is not > 0");
-    if (classes[i] < 0 || static_cast<std::int64_t>(classes[i]) >= num_classes)
+    if (!detail::id_in_range(classes[i], num_classes))
       throw std::invalid_argument("classes: id " + std::to_string(classes[i]) + " at " + std::to_string(i) +
                                   " is outside [0, num_classes)");
   }
