@@ -2,7 +2,8 @@
 // camera.hpp, box.hpp) on arbitrary doubles: NaN, infinities, denormals, 1e300, -0.0.
 // Oracles: no crash, no sanitizer report; inputs refused with std::invalid_argument
 // only; accepted metrics in their ranges (accuracies, orientation and dimension scores
-// in [0, 1], perplexity finite and >= 0); wrapped angles in [0, 2 pi) for finite input.
+// in [0, 1], perplexity >= 0 and finite unless the mean is beyond double's range); wrapped angles in [0, 2 pi) for
+// finite input.
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -49,7 +50,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (std::int64_t& t : targets) t = (in.byte() & 7) == 0 ? std::int64_t(in.raw_int32()) : in.in_range(0, 3);
     try {
       const double p = planview::perplexity(logits.data(), n, k, targets.data());
-      if (!(std::isfinite(p) && p >= 0)) __builtin_trap();
+      if (!(p >= 0)) __builtin_trap();
+      // The mean is at most the largest row's spread plus log k: finite while every spread is
+      // at most 1e308 (halves compared, so that the spread itself cannot overflow).
+      bool representable = true;
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = 0; j < k; ++j)
+          for (std::size_t l = 0; l < k; ++l)
+            representable = representable && logits[i * k + j] / 2 - logits[i * k + l] / 2 <= 0.5e308;
+      if (representable && !std::isfinite(p)) __builtin_trap();
     } catch (const std::invalid_argument&) {
     }
   }

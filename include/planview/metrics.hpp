@@ -190,7 +190,9 @@ T dimension_score(const std::vector<T>& pred_lwh, const std::vector<T>& gt_lwh) 
 /// target actions targets[i] in [0, k) under softmax(logits[i]), for row-major n x k logits:
 ///   (1/n) sum_i [ log sum_j exp(logits[i][j]) - logits[i][targets[i]] ]
 /// computed stably (log-sum-exp around each row's maximum), >= 0. Despite the name this is the
-/// cross-entropy; the textbook perplexity is its exponential, exp(perplexity(...)).
+/// cross-entropy; the textbook perplexity is its exponential, exp(perplexity(...)). Logits near
+/// the largest finite values still give the finite mean when it is representable (+inf only when
+/// the mean itself exceeds T's range).
 /// Throws std::invalid_argument naming the argument if n == 0 or k == 0, a pointer is null, a logit
 /// is NaN or infinite, or a target lies outside [0, k).
 template <typename T, typename Index>
@@ -209,18 +211,35 @@ T perplexity(const T* logits, std::size_t n, std::size_t k, const Index* targets
       detail::metric_error("targets", "element " + std::to_string(i) + " = " + std::to_string(targets[i]) +
                                           " is outside [0, " + std::to_string(k) + ")");
   }
+  // Row i's maximum m and sum s of exp(logit - m): s >= 1 (the maximum contributes exp(0)).
+  auto row_terms = [&](std::size_t i, A& m, A& s) {
+    const T* row = logits + i * k;
+    m = A(row[0]);
+    for (std::size_t j = 1; j < k; ++j) m = std::max(m, A(row[j]));
+    s = 0;
+    for (std::size_t j = 0; j < k; ++j) s += std::exp(A(row[j]) - m);
+  };
+  auto target_logit = [&](std::size_t i) { return A(logits[i * k + static_cast<std::size_t>(targets[i])]); };
   A sum = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const T* row = logits + i * k;
-    A m = A(row[0]);
-    for (std::size_t j = 1; j < k; ++j) m = std::max(m, A(row[j]));
-    A s = 0;
-    for (std::size_t j = 0; j < k; ++j) s += std::exp(A(row[j]) - m);
+    A m, s;
+    row_terms(i, m, s);
     // log-sum-exp minus the target's logit, as (m - logit) + log(s): no cancellation when the
-    // target is the maximum of large logits. s >= 1 (the maximum contributes exp(0)).
-    sum += (m - A(row[static_cast<std::size_t>(targets[i])])) + std::log(s);
+    // target is the maximum of large logits.
+    sum += (m - target_logit(i)) + std::log(s);
   }
-  return T(sum / A(n));
+  const T mean = T(sum / A(n));
+  if (std::isfinite(mean)) return mean;
+  // A difference m - logit or the sum overflowed (logits of opposite signs near the largest
+  // finite values): the same mean from halved terms, each divided by n first, overflows only
+  // if the mean itself is beyond T's range.
+  A half_mean = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    A m, s;
+    row_terms(i, m, s);
+    half_mean += ((m / 2 - target_logit(i) / 2) + std::log(s) / 2) / A(n);
+  }
+  return T(A(2) * half_mean);
 }
 
 /// perplexity of n x k logits (row-major, logits.size() == n * k) and n targets, n = targets.size();

@@ -362,6 +362,31 @@ TEMPLATE_TEST_CASE("metrics: perplexity hand values", "[metrics]", float, double
   CHECK(planview::perplexity(shifted, 2, std::vector<int>{1}) == Approx(double(std::log(4.0L))).epsilon(1e-5));
 }
 
+TEST_CASE("metrics: perplexity of logits near the largest doubles", "[metrics]") {
+  // Found by fuzz_metrics_geometry: row [-1.0046742964537992e308, 1.4606258664315222e308, 0] with
+  // target 0 has the term m - logit = 2.4652...e308, beyond double, though the mean over two rows is
+  // not. Hand value: ((1.4606258664315222e308 + 1.0046742964537992e308) + ln(1 + 2 e^-1.46e308)
+  // + ln 3) / 2, where ln(1 + ...) and ln 3 vanish next to 1e308.
+  const std::vector<double> logits = {-1.0046742964537992e308, 1.4606258664315222e308, 0, 0, 0, 0};
+  const double mean = planview::perplexity(logits, 3, std::vector<int>{0, 0});
+  const long double want = (1.4606258664315222e308L + 1.0046742964537992e308L) / 2;
+  CHECK(std::isfinite(mean));
+  CHECK(mean == Approx(double(want)).epsilon(1e-15));
+  // Twelve rows, every other one with that term and the rest [0, 0] (ln 2): the plain sum overflows,
+  // the mean, half the term, does not.
+  std::vector<double> twelve;
+  for (int i = 0; i < 6; ++i) twelve.insert(twelve.end(), {-1.0046742964537992e308, 1.4606258664315222e308, 0, 0});
+  const double mean12 = planview::perplexity(twelve, 2, std::vector<int>(12, 0));
+  CHECK(std::isfinite(mean12));
+  CHECK(mean12 == Approx(double(want)).epsilon(1e-15));
+  // A mean beyond double's range is +inf: one row [-1.7e308, 1.7e308], target 0, mean 3.4e308.
+  CHECK(planview::perplexity(std::vector<double>{-1.7e308, 1.7e308}, 2, std::vector<int>{0}) ==
+        std::numeric_limits<double>::infinity());
+  // float logits accumulate in double: [-3e38, 3e38] (spread 6e38 > FLT_MAX) has mean 6e38, +inf in float.
+  CHECK(planview::perplexity(std::vector<float>{-3e38f, 3e38f}, 2, std::vector<int>{0}) ==
+        std::numeric_limits<float>::infinity());
+}
+
 TEMPLATE_TEST_CASE("metrics: perplexity is computed stably", "[metrics]", float, double) {
   using T = TestType;
   // [1000, 0]: exp(1000) overflows even double. Target 1: -ln(e^0 / (e^1000 + 1)) = 1000 + ln(1 + e^-1000),
