@@ -16,6 +16,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "planview/detail/ids.hpp"
+
 namespace planview {
 
 /// The accumulator type of the metrics for scalar type T: double for float and double,
@@ -205,9 +207,7 @@ T perplexity(const T* logits, std::size_t n, std::size_t k, const Index* targets
   detail::require_values(targets, n, "targets");
   detail::require_finite_values(logits, n * k, "logits", false, "");
   for (std::size_t i = 0; i < n; ++i) {
-    bool ok = true;
-    if constexpr (std::is_signed_v<Index>) ok = targets[i] >= 0;
-    if (!ok || static_cast<std::make_unsigned_t<Index>>(targets[i]) >= k)
+    if (!detail::id_in_range(targets[i], std::uint64_t(k)))
       detail::metric_error("targets", "element " + std::to_string(i) + " = " + std::to_string(targets[i]) +
                                           " is outside [0, " + std::to_string(k) + ")");
   }

@@ -27,7 +27,6 @@ class UninitializedArray {
   const T* data() const { return reinterpret_cast<const T*>(bytes_); }
   operator T*() { return data(); }              // NOLINT: used as the array it replaces
   operator const T*() const { return data(); }  // NOLINT
-  static constexpr std::size_t size() { return N; }
 
  private:
   alignas(T) unsigned char bytes_[sizeof(T) * N];

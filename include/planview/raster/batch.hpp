@@ -41,7 +41,7 @@ void check_render_batch_args(const T* boxes_n5, const Class* classes, const Inde
     throw std::invalid_argument("batch_size: batch_size * num_classes * H * W is more than max_batch_elements");
   if (n > 0 && frame_index == nullptr) throw std::invalid_argument("frame_index: null pointer with n > 0");
   for (std::size_t i = 0; i < n; ++i)
-    if (!detail::id_in_range(frame_index[i], batch_size))
+    if (!detail::id_in_range(frame_index[i], std::uint64_t(batch_size)))
       throw std::invalid_argument("frame_index: " + std::to_string(frame_index[i]) + " at " + std::to_string(i) +
                                   " is outside [0, batch_size)");
 }

@@ -19,6 +19,7 @@
 
 #include "planview/box.hpp"
 #include "planview/detail/config.hpp"
+#include "planview/detail/ids.hpp"
 #include "planview/detail/uninitialized.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/box_spans.hpp"
@@ -31,17 +32,6 @@ PLANVIEW_FP_EXACT_BEGIN
 namespace planview {
 
 namespace detail {
-
-/// Whether the integer id lies in [0, count), count >= 1, for any integer type: compared
-/// as unsigned after the sign test, so that a uint64 id above INT64_MAX cannot pass as
-/// negative (a cast to int64 would wrap it).
-template <typename I>
-constexpr bool id_in_range(I id, std::int64_t count) {
-  if constexpr (std::is_signed<I>::value) {
-    if (id < 0) return false;
-  }
-  return static_cast<std::uint64_t>(id) < static_cast<std::uint64_t>(count);
-}
 
 /// check_render_args' per-box conditions in one pass without early exit, for the common
 /// case that they hold (a branch per value costs about as much as the check itself):
@@ -61,7 +51,7 @@ bool boxes_and_ids_valid(const T* boxes_n5, const Class* classes, std::size_t n,
   bool ok = sum == T(0);
   for (std::size_t k = 0; k < n; ++k) {
     const T* b = boxes_n5 + 5 * k;
-    ok &= (b[3] > T(0)) & (b[4] > T(0)) & id_in_range(classes[k], num_classes);
+    ok &= (b[3] > T(0)) & (b[4] > T(0)) & id_in_range(classes[k], std::uint64_t(num_classes));
   }
   return ok;
 }
@@ -91,7 +81,7 @@ void check_render_args(const T* boxes_n5, const Class* classes, std::size_t n, c
       throw std::invalid_argument("boxes: row " + std::to_string(i) + " is not finite");
     if (!(b[3] > T(0)) || !(b[4] > T(0)))
       throw std::invalid_argument("boxes: row " + std::to_string(i) + " has a length or width that is not > 0");
-    if (!detail::id_in_range(classes[i], num_classes))
+    if (!detail::id_in_range(classes[i], std::uint64_t(num_classes)))
       throw std::invalid_argument("classes: id " + std::to_string(classes[i]) + " at " + std::to_string(i) +
                                   " is outside [0, num_classes)");
   }
