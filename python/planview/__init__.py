@@ -32,6 +32,13 @@ from ._core import (
     yaw_to_kitti,
 )
 from ._paths import cmake_dir, include_dir
+from .headings import (
+    ego_points_from_forward,
+    ego_pose_from_heading,
+    heading_from_quaternion,
+    heading_from_yaw,
+    yaw_from_heading,
+)
 from .pictures import colorize, save_png, side_by_side
 from .spec import PlanView
 from .views import ego_box, rotate_boxes, rotate_points, world_points_to_ego, world_to_ego
@@ -49,6 +56,10 @@ __all__ = [
     "colorize",
     "compose_yaw",
     "ego_box",
+    "ego_points_from_forward",
+    "ego_pose_from_heading",
+    "heading_from_quaternion",
+    "heading_from_yaw",
     "include_dir",
     "kitti",
     "local_yaw",
@@ -69,6 +80,7 @@ __all__ = [
     "world_points_to_ego",
     "world_to_ego",
     "wrap_angle",
+    "yaw_from_heading",
     "yaw_from_kitti",
     "yaw_to_kitti",
 ]
