@@ -7,6 +7,7 @@ This module imports torch; ``import planview`` does not.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -52,12 +53,13 @@ class PlanViewCollate:
                 raise ValueError(
                     f"samples[{i}]: keys {sorted(s.keys())} differ from samples[0]'s {sorted(keys)}"
                 )
+        in_worker = get_worker_info() is not None
         threads = self.threads
         if threads is None:
-            threads = 1 if get_worker_info() is not None else 0
-        plan = np.empty((len(samples), *self.spec.shape), self.spec.dtype)
-        self.spec.render_batch(samples, out=plan, threads=threads)
-        batch: dict[str, Any] = {PLAN_VIEW_KEY: torch.from_numpy(plan)}
+            threads = 1 if in_worker else 0
+        plan = _empty_tensor((len(samples), *self.spec.shape), self.spec.dtype, shared=in_worker)
+        self.spec.render_batch(samples, out=plan.numpy(), threads=threads)
+        batch: dict[str, Any] = {PLAN_VIEW_KEY: plan}
         for key in keys:
             batch[key] = _collate_or_list([s[key] for s in samples])
         return batch
@@ -65,6 +67,23 @@ class PlanViewCollate:
     def __repr__(self) -> str:
         """collate(spec, threads)."""
         return f"planview.torch.collate({self.spec!r}, threads={self.threads!r})"
+
+
+def _torch_dtype(dtype: np.dtype[Any]) -> torch.dtype:
+    """The torch dtype of a numpy dtype (bool, uint8, float32 or float64 here)."""
+    return torch.from_numpy(np.empty(0, dtype)).dtype
+
+
+def _empty_tensor(shape: tuple[int, ...], dtype: np.dtype[Any], shared: bool = False) -> torch.Tensor:
+    """An uninitialized C-contiguous CPU tensor; with shared=True its storage is in shared memory, as
+    default_collate allocates in a DataLoader worker: the worker then hands it to the main process
+    without the copy that ``share_memory_()`` makes of a private tensor."""
+    if not shared:
+        # numpy rather than torch.empty: numpy asks for transparent huge pages for large arrays, so
+        # first touching a fresh 128 MiB batch costs a third as much here (15 ms against 44 ms).
+        return torch.from_numpy(np.empty(shape, dtype))
+    storage = torch.UntypedStorage._new_shared(math.prod(shape) * dtype.itemsize)
+    return torch.empty(0, dtype=_torch_dtype(dtype)).set_(storage, 0, shape)
 
 
 def _collate_or_list(values: list[Any]) -> Any:
@@ -82,7 +101,10 @@ def collate(spec: PlanView, threads: int | None = None) -> PlanViewCollate:
     Given a list of samples (dicts with the keys :class:`~planview.PlanView` reads, "boxes",
     "classes" and optionally "ego_heading" and "ego_pose", plus any others), it returns a dict whose
     "plan_view" is one (B, C, H, W) tensor of the spec's dtype (float32 by default), rendered by
-    :meth:`PlanView.render_batch` into a numpy array and wrapped with ``torch.from_numpy`` (no copy).
+    :meth:`PlanView.render_batch` straight into the tensor's memory (no copy). Inside a DataLoader
+    worker that tensor is allocated in shared memory, as ``default_collate`` allocates its output
+    there, so the batch reaches the main process without ``share_memory_()``'s copy of every pixel;
+    :func:`loader` goes further and renders in the main process, where the pixels are consumed.
     Every key of the samples, "boxes" and "classes" included, is also collated as
     ``torch.utils.data.default_collate`` would where the values stack, and as a list (of
     ``default_convert`` of each value: numpy arrays become tensors) where they do not, e.g. "boxes"

@@ -166,3 +166,30 @@ def test_workers_render_on_one_thread(monkeypatch):
     monkeypatch.setattr(spec_module, "render_batch", checking)  # inherited by the forked workers
     run_loader(num_workers=2, multiprocessing_context=context, timeout=120)
     assert in_workers.value == 3
+
+
+@pytest.mark.parametrize("method", ["fork", "spawn"])
+def test_workers_render_into_shared_memory(method):
+    """Inside a worker the plan view is allocated in shared memory, so the DataLoader sends it without
+    share_memory_()'s copy; in the main process it is private memory."""
+    if method not in multiprocessing.get_all_start_methods():
+        pytest.skip(f"no {method} start method here")
+    from _loader_data import SharedMemoryProbe
+
+    probe = SharedMemoryProbe(pvt.collate(make_spec()))
+    context = multiprocessing.get_context(method)
+    loader = DataLoader(
+        SceneDataset(10),
+        batch_size=4,
+        collate_fn=probe,
+        num_workers=2,
+        multiprocessing_context=context,
+        timeout=120,
+    )
+    batches = list(loader)
+    assert [b["shared_in_worker"] for b in batches] == [True, True, True]
+    for k, batch in enumerate(batches):
+        del batch["shared_in_worker"]
+        check_batch(batch, list(range(4 * k, min(4 * k + 4, 10))))
+    in_main = probe([SceneDataset(10)[i] for i in range(2)])
+    assert in_main["shared_in_worker"] is False
