@@ -53,19 +53,13 @@ def demo_scene() -> tuple[np.ndarray, np.ndarray]:
     return boxes, classes
 
 
-def colorize(img: np.ndarray, colours: np.ndarray = DEMO_COLOURS) -> np.ndarray:
-    """(C, H, W) channels to an (H, W, 3) uint8 picture: class c painted colours[c] on a dark ground,
-    later channels on top (planview.pictures.colorize)."""
-    return pictures.colorize(img, colours)
-
-
 def _demo(args: argparse.Namespace) -> int:
     boxes, classes = demo_scene()
     grid = _core.PlanGrid()
     t0 = time.perf_counter()
     img = _core.render(boxes, classes, grid, len(DEMO_CLASSES))
     elapsed = time.perf_counter() - t0
-    write_png(args.out, colorize(img))
+    write_png(args.out, pictures.colorize(img, DEMO_COLOURS))
     counts = {name: int((classes == i).sum()) for i, name in enumerate(DEMO_CLASSES)}
     h, w = grid.size
     print(
