@@ -30,4 +30,4 @@ if [ ${#need_apt[@]} -gt 0 ]; then
 fi
 
 python -c "import torch" 2>/dev/null || pip install -q torch==2.13.0
-pip install -q "pytest>=7" "shapely>=2" pillow hypothesis mpmath opencv-python-headless scikit-image matplotlib ruff mypy
+pip install -q "pytest>=7" "shapely>=2" pillow hypothesis mpmath opencv-python-headless scikit-image matplotlib ruff mypy pyarrow
