@@ -1,5 +1,6 @@
 """PyTorch integration (``import planview.torch``): a DataLoader collate_fn that renders plan views,
-and a differentiable renderer, :func:`render` and :func:`render_batch`, whose backward (in C++)
+:func:`collate`; a loader that renders them in the process that consumes them, :func:`loader`; and a
+differentiable renderer, :func:`render` and :func:`render_batch`, whose backward (in C++)
 gives the gradient with respect to the boxes' (x, y, yaw, length, width).
 
 This module imports torch; ``import planview`` does not.
@@ -8,17 +9,35 @@ This module imports torch; ``import planview`` does not.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+import pickle
+import re
+import threading
+import traceback
+import warnings
+import weakref
+from collections import deque
+from collections.abc import Iterator, Mapping, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
 import torch
-from torch.utils.data import default_collate, default_convert, get_worker_info
+from torch.utils.data import DataLoader, default_collate, default_convert, get_worker_info
 
 from . import _core
 from .spec import PlanView
 
-__all__ = ["PLAN_VIEW_KEY", "PlanViewCollate", "collate", "render", "render_batch"]
+__all__ = [
+    "PLAN_VIEW_KEY",
+    "PlanViewCollate",
+    "PlanViewIterator",
+    "PlanViewLoader",
+    "SampleError",
+    "collate",
+    "loader",
+    "render",
+    "render_batch",
+]
 
 #: The key of the rendered batch in the collated dict.
 PLAN_VIEW_KEY = "plan_view"
@@ -116,6 +135,471 @@ def collate(spec: PlanView, threads: int | None = None) -> PlanViewCollate:
     returned object is picklable, so DataLoader workers work under fork and spawn alike.
     """
     return PlanViewCollate(spec, threads)
+
+
+# --- the loader: samples from the workers, pixels rendered in the main process ----------------------
+
+
+class SampleError(RuntimeError):
+    """A sample that :func:`loader` could not load (the dataset raised) or render (the spec rejected
+    it), named by its dataset index: ``index`` (None for an iterable dataset's samples; the list of
+    indices when a batched ``__getitems__`` raised). The original exception is its ``__cause__``
+    when it could be passed back from the worker; its traceback is in the message."""
+
+    def __init__(self, message: str, index: Any = None) -> None:
+        """message: what went wrong, naming the sample; index: its dataset index."""
+        super().__init__(message)
+        self.index = index
+
+    def __reduce__(self) -> tuple[Any, tuple[str, Any]]:
+        """Pickles with its index."""
+        return (SampleError, (str(self), self.index))
+
+
+class _Failure:
+    """An exception raised while loading a sample, carried to the main process in the sample's place
+    (in order, with the batch) and raised there as a :class:`SampleError`."""
+
+    __slots__ = ("index", "summary", "traceback", "exception")
+
+    def __init__(self, index: Any, exc: BaseException) -> None:
+        self.index = index
+        self.summary = f"{type(exc).__name__}: {exc}"
+        self.traceback = ""
+        self.exception: BaseException | None = exc
+        if get_worker_info() is not None:
+            # Sent to the main process, the exception loses its traceback (and may not pickle at
+            # all): the text goes along.
+            self.traceback = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+            try:
+                pickle.dumps(exc)
+            except Exception:
+                self.exception = None
+
+    def error(self) -> SampleError:
+        where = f"dataset[{self.index!r}]" if self.index is not None else "a sample of the dataset"
+        if isinstance(self.index, list):
+            where = f"dataset.__getitems__({self.index!r})"
+        message = f"{where}: {self.summary}"
+        if self.traceback:
+            message += "\n\nOriginal traceback, in the DataLoader worker:\n" + self.traceback
+        return SampleError(message, self.index)
+
+
+class _IndexedSamples(torch.utils.data.Dataset):  # type: ignore[type-arg]
+    """A map-style dataset's items as (index, sample) pairs; an exception becomes a _Failure."""
+
+    def __init__(self, dataset: Any) -> None:
+        self.dataset = dataset
+
+    def __len__(self) -> int:
+        return len(self.dataset)
+
+    def __getitem__(self, index: Any) -> tuple[Any, Any]:
+        try:
+            return (index, self.dataset[index])
+        except Exception as exc:
+            return (index, _Failure(index, exc))
+
+
+class _IndexedBatchedSamples(_IndexedSamples):
+    """_IndexedSamples for a dataset with a batched ``__getitems__``, which the DataLoader calls."""
+
+    def __getitems__(self, indices: list[Any]) -> list[tuple[Any, Any]]:
+        try:
+            samples = self.dataset.__getitems__(indices)
+        except Exception as exc:
+            failure = _Failure(list(indices), exc)
+            return [(i, failure) for i in indices]
+        return list(zip(indices, samples))
+
+
+class _UnindexedSamples(torch.utils.data.IterableDataset):  # type: ignore[type-arg]
+    """An iterable dataset's samples as (None, sample) pairs (they have no index)."""
+
+    def __init__(self, dataset: Any) -> None:
+        self.dataset = dataset
+
+    def __iter__(self) -> Iterator[tuple[None, Any]]:
+        for sample in self.dataset:
+            yield (None, sample)
+
+    def __len__(self) -> int:
+        return len(self.dataset)
+
+
+class _SampleBatch:
+    """What a worker sends for one batch: the dataset indices, the samples (their tensor-valued keys
+    taken out) and those keys collated (default_collate stacks tensors straight into shared memory
+    in a worker: one segment per key instead of one per sample)."""
+
+    __slots__ = ("indices", "samples", "keys", "collated")
+
+    def __init__(self, indices: list[Any], samples: list[Any], keys: list[Any], collated: dict[Any, Any]):
+        self.indices = indices
+        self.samples = samples
+        self.keys = keys
+        self.collated = collated
+
+    def __getstate__(self) -> tuple[Any, ...]:
+        return (self.indices, self.samples, self.keys, self.collated)
+
+    def __setstate__(self, state: tuple[Any, ...]) -> None:
+        self.indices, self.samples, self.keys, self.collated = state
+
+
+def _gather_samples(pairs: list[tuple[Any, Any]]) -> _SampleBatch:
+    """The loader's collate_fn, run in the workers: no pixels, only the samples."""
+    indices = [p[0] for p in pairs]
+    samples = [p[1] for p in pairs]
+    keys: list[Any] = []
+    collated: dict[Any, Any] = {}
+    if samples and all(isinstance(s, Mapping) for s in samples):
+        keys = list(samples[0].keys())
+        if all(s.keys() == samples[0].keys() for s in samples):
+            for key in keys:
+                if key != PLAN_VIEW_KEY and all(isinstance(s[key], torch.Tensor) for s in samples):
+                    collated[key] = _collate_or_list([s[key] for s in samples])
+            if collated:
+                samples = [{k: v for k, v in s.items() if k not in collated} for s in samples]
+    return _SampleBatch(indices, samples, keys, collated)
+
+
+def _sample_name(index: Any, position: int) -> str:
+    return f"dataset[{index!r}]" if index is not None else f"sample {position} of the batch"
+
+
+class _BufferPool:
+    """Batch buffers reused from one batch to the next, so that no batch pays for fresh pages.
+
+    A buffer is handed out as a tensor over a numpy view of it; the tensor's storage holds that view,
+    and the view's finalizer gives the buffer back when the storage is freed, i.e. when nothing (the
+    tensor, its views, a .numpy() of it) refers to the batch any more. A batch kept by the caller is
+    therefore never written again. At most ``keep`` idle buffers are kept; more are freed."""
+
+    def __init__(self, frame_shape: tuple[int, ...], dtype: np.dtype[Any], keep: int = 2) -> None:
+        self.frame_shape = frame_shape
+        self.dtype = dtype
+        self.keep = keep
+        self.allocated = 0  # buffers created so far
+        self._idle: list[np.ndarray] = []
+        self._lock = threading.Lock()
+
+    def take(self, frames: int) -> tuple[torch.Tensor, np.ndarray]:
+        """A (frames, *frame_shape) tensor and the numpy array to render into (the same memory)."""
+        buffer = None
+        with self._lock:
+            for i, idle in enumerate(self._idle):
+                if idle.shape[0] >= frames:
+                    buffer = self._idle.pop(i)
+                    break
+            else:
+                self.allocated += 1
+        if buffer is None:
+            buffer = np.empty((frames, *self.frame_shape), self.dtype)
+        view = buffer[:frames]
+        weakref.finalize(view, self._give_back, buffer).atexit = False
+        return torch.from_numpy(view), view
+
+    def _give_back(self, buffer: np.ndarray) -> None:
+        with self._lock:
+            if len(self._idle) < self.keep:
+                self._idle.append(buffer)
+
+    @property
+    def idle(self) -> int:
+        """The number of buffers waiting for reuse."""
+        with self._lock:
+            return len(self._idle)
+
+
+def _render_samples(
+    spec: PlanView, pool: _BufferPool | None, threads: int, batch: _SampleBatch
+) -> dict[str, Any]:
+    """The batch dict of collate(spec) from a worker's _SampleBatch; runs on the render thread.
+    pool None: pinned memory, from torch's caching host allocator."""
+    indices, samples, keys, collated = batch.indices, batch.samples, batch.keys, batch.collated
+    for position, s in enumerate(samples):
+        if isinstance(s, _Failure):
+            error = s.error()
+            raise error from s.exception
+        if not isinstance(s, Mapping):
+            name = _sample_name(indices[position], position)
+            raise SampleError(f"{name}: expected a dict, got {type(s).__name__}", indices[position])
+    first = set(keys)
+    for position, s in enumerate(samples):
+        name = _sample_name(indices[position], position)
+        if PLAN_VIEW_KEY in s:
+            raise SampleError(
+                f"{name}: has a {PLAN_VIEW_KEY!r} key, which the loader produces", indices[position]
+            )
+        if set(s.keys()) | set(collated) != first:
+            raise SampleError(
+                f"{name}: keys {sorted(map(str, s.keys()))} differ from "
+                f"{_sample_name(indices[0], 0)}'s {sorted(map(str, first))}",
+                indices[position],
+            )
+    to_render = samples
+    if collated:
+        # The spec reads arrays: the worker's stacked (or listed) tensors back as each sample's values.
+        to_render = [
+            {**s, **{k: _as_numpy(v[j]) for k, v in collated.items()}} for j, s in enumerate(samples)
+        ]
+    shape = (len(samples), *spec.shape)
+    if pool is None:
+        plan = torch.empty(shape, dtype=_torch_dtype(spec.dtype), pin_memory=True)
+        out = plan.numpy()
+    else:
+        plan, out = pool.take(len(samples))
+    try:
+        spec.render_batch(to_render, out=out, threads=threads)
+    except (TypeError, ValueError) as exc:
+        raise _render_error(exc, indices) from exc
+    result: dict[str, Any] = {PLAN_VIEW_KEY: plan}
+    for key in keys:
+        result[key] = collated[key] if key in collated else _collate_or_list([s[key] for s in samples])
+    if pool is None:
+        from torch.utils.data._utils.pin_memory import pin_memory
+
+        for key in keys:
+            result[key] = pin_memory(result[key])
+    return result
+
+
+def _as_numpy(value: Any) -> Any:
+    """A CPU tensor as a numpy array (no copy); anything else as it is."""
+    if isinstance(value, torch.Tensor) and value.device.type == "cpu":
+        return value.detach().numpy()
+    return value
+
+
+def _render_error(exc: Exception, indices: list[Any]) -> SampleError:
+    """The spec's error for samples[k] of the batch, renamed after its dataset index."""
+    match = re.match(r"samples\[(\d+)\]", str(exc))
+    if match is None or int(match.group(1)) >= len(indices):
+        return SampleError(f"rendering the batch of dataset indices {indices}: {exc}")
+    position = int(match.group(1))
+    name = _sample_name(indices[position], position)
+    return SampleError(name + str(exc)[match.end() :], indices[position])
+
+
+def _accelerator_available() -> bool:
+    accelerator = getattr(torch, "accelerator", None)
+    if accelerator is not None:
+        return bool(accelerator.is_available())
+    return bool(torch.cuda.is_available())
+
+
+class PlanViewLoader:
+    """An iterable over rendered batches; see :func:`loader`."""
+
+    def __init__(
+        self,
+        dataset: Any,
+        spec: PlanView,
+        batch_size: int = 1,
+        num_workers: int = 0,
+        *,
+        threads: int = 0,
+        pin_memory: bool = False,
+        **dataloader_kwargs: Any,
+    ) -> None:
+        """See :func:`loader`."""
+        if not isinstance(spec, PlanView):
+            raise TypeError(f"spec: expected a planview.PlanView, got {type(spec).__name__}")
+        if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
+            raise ValueError(
+                f"batch_size: expected an int >= 1 (the loader renders batches), got {batch_size!r}"
+            )
+        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 0:
+            raise ValueError(f"threads: expected an int >= 0 (0: all cores), got {threads!r}")
+        if "collate_fn" in dataloader_kwargs:
+            raise TypeError("collate_fn: the loader collates the batches itself (as collate(spec) does)")
+        self.dataset = dataset
+        self.spec = spec
+        self.threads = threads
+        self.pin_memory = bool(pin_memory)
+        self._pinned = self.pin_memory and _accelerator_available()
+        if self.pin_memory and not self._pinned:
+            warnings.warn(
+                "pin_memory=True but no accelerator is available: the batches are not pinned",
+                UserWarning,
+                stacklevel=3,
+            )
+        if isinstance(dataset, torch.utils.data.IterableDataset):
+            samples: Any = _UnindexedSamples(dataset)
+        elif callable(getattr(dataset, "__getitems__", None)):
+            samples = _IndexedBatchedSamples(dataset)
+        else:
+            samples = _IndexedSamples(dataset)
+        #: The DataLoader of the samples (its collate_fn gathers them; no pixels), which the loader wraps.
+        self.dataloader = DataLoader(
+            samples,
+            batch_size=batch_size,
+            num_workers=num_workers,
+            collate_fn=_gather_samples,
+            **dataloader_kwargs,
+        )
+        self._pool = None if self._pinned else _BufferPool(spec.shape, spec.dtype)
+
+    @property
+    def batch_size(self) -> int | None:
+        """The batch size (None when a batch_sampler was given)."""
+        return self.dataloader.batch_size
+
+    @property
+    def num_workers(self) -> int:
+        """The number of worker processes loading samples."""
+        return self.dataloader.num_workers
+
+    @property
+    def sampler(self) -> Any:
+        """The sampler of dataset indices (e.g. a DistributedSampler: call its set_epoch)."""
+        return self.dataloader.sampler
+
+    @property
+    def batch_sampler(self) -> Any:
+        """The batch sampler."""
+        return self.dataloader.batch_sampler
+
+    def __iter__(self) -> PlanViewIterator:
+        """A new pass over the dataset."""
+        return PlanViewIterator(self)
+
+    def __len__(self) -> int:
+        """The number of batches, as ``len(DataLoader(...))``."""
+        return len(self.dataloader)
+
+    def __repr__(self) -> str:
+        """loader(dataset, spec, ...)."""
+        return (
+            f"planview.torch.loader({type(self.dataset).__name__}, {self.spec!r}, "
+            f"batch_size={self.batch_size}, num_workers={self.num_workers}, threads={self.threads}, "
+            f"pin_memory={self.pin_memory})"
+        )
+
+
+class PlanViewIterator:
+    """One pass of a :class:`PlanViewLoader`: takes the workers' samples in this thread, renders them
+    on a background thread one batch ahead of the caller, and yields the batch dicts.
+
+    :meth:`close` (also called at the end, on ``del`` and when a ``for`` loop is left early) stops the
+    render thread and releases the DataLoader iterator, whose workers then exit (unless they are
+    persistent, in which case the DataLoader keeps them for the next pass)."""
+
+    #: Batches rendered ahead of the one the caller holds.
+    AHEAD = 1
+
+    def __init__(self, owner: PlanViewLoader) -> None:
+        """Starts the workers (before the render thread, so that fork copies no running thread)."""
+        self._spec = owner.spec
+        self._pool = owner._pool
+        self._threads = owner.threads
+        self._samples: Iterator[_SampleBatch] | None = iter(owner.dataloader)
+        self._executor: ThreadPoolExecutor | None = ThreadPoolExecutor(
+            1, thread_name_prefix="planview-render"
+        )
+        self._pending: deque[Future[dict[str, Any]]] = deque()
+
+    def __iter__(self) -> PlanViewIterator:
+        """Itself."""
+        return self
+
+    def __next__(self) -> dict[str, Any]:
+        """The next batch dict; raises the workers' and the renderer's errors in batch order."""
+        if self._executor is None:
+            raise StopIteration
+        self._top_up()
+        if not self._pending:
+            self.close()
+            raise StopIteration
+        future = self._pending.popleft()
+        return future.result()
+
+    def _top_up(self) -> None:
+        """Takes samples from the DataLoader and queues their render until AHEAD + 1 are queued (the
+        one to return and those ahead); fetching overlaps the render already queued."""
+        assert self._executor is not None
+        while self._samples is not None and len(self._pending) < self.AHEAD + 1:
+            try:
+                batch = next(self._samples)
+            except StopIteration:
+                self._samples = None
+                return
+            except Exception as exc:
+                failed: Future[dict[str, Any]] = Future()
+                failed.set_exception(exc)
+                self._pending.append(failed)
+                return
+            self._pending.append(
+                self._executor.submit(_render_samples, self._spec, self._pool, self._threads, batch)
+            )
+
+    def close(self) -> None:
+        """Stops rendering (a render under way finishes) and releases the DataLoader iterator; the
+        iterator then yields nothing more."""
+        executor, self._executor = getattr(self, "_executor", None), None
+        for future in getattr(self, "_pending", ()):
+            future.cancel()
+        if executor is not None:
+            executor.shutdown(wait=True)
+        self._pending = deque()
+        self._samples = None
+
+    def __del__(self) -> None:
+        self.close()
+
+
+def loader(
+    dataset: Any,
+    spec: PlanView,
+    batch_size: int = 1,
+    num_workers: int = 0,
+    *,
+    threads: int = 0,
+    pin_memory: bool = False,
+    **dataloader_kwargs: Any,
+) -> PlanViewLoader:
+    """An iterable like ``DataLoader(dataset, batch_size, num_workers=..., collate_fn=collate(spec))``
+    that yields the same batch dicts (see :func:`collate`) faster: the workers send only the samples,
+    and the pixels are rendered in this process, where they are consumed.
+
+    A DataLoader worker's batch reaches the main process through shared memory; a plan view batch is
+    large (64 x 2 x 512 x 512 is 32 MiB of uint8, 128 MiB of float32) and costs far more to allocate
+    there and to hand over than to render (3-10 ms for 64 frames). So here the workers load and gather
+    the samples (boxes, classes, ...: kilobytes; tensor-valued keys are stacked in the worker, as
+    default_collate does), and this process renders each batch with :meth:`PlanView.render_batch`
+    on ``threads`` threads (0: all cores) with the GIL released, on a background thread one batch
+    ahead of the caller, into buffers reused from batch to batch. A buffer is reused only once
+    nothing refers to its batch's tensor any more: a batch the caller keeps is never overwritten (it
+    costs a fresh buffer instead).
+
+    dataset: a map-style dataset of sample dicts (or an iterable dataset); spec: the
+    :class:`~planview.PlanView`; batch_size, num_workers and ``dataloader_kwargs`` (shuffle, sampler,
+    e.g. a DistributedSampler, batch_sampler, drop_last, generator, worker_init_fn,
+    multiprocessing_context, persistent_workers, prefetch_factor, timeout, ...) go to the DataLoader
+    of the samples (:attr:`PlanViewLoader.dataloader`); collate_fn may not be given. With spawn or
+    forkserver the dataset must be importable by the workers (as for any DataLoader).
+    pin_memory: the batch's tensors in pinned (page-locked) memory for asynchronous copies to the
+    accelerator; the plan view is then allocated per batch from torch's pinned-memory cache, which
+    reuses blocks only after the copies made from them have finished. Without an accelerator it
+    warns and does nothing, as the DataLoader does.
+
+    An exception in the dataset's ``__getitem__`` (in a worker or not) or a sample the spec rejects
+    is raised in the caller's process as :class:`SampleError` naming the sample's dataset index
+    (``dataset[17]: KeyError: ...``), when the batch holding it is reached. ``len()`` is the
+    DataLoader's. Leaving a loop early, ``del`` of the iterator or its exhaustion stop the render
+    thread and the workers (persistent workers stay with the loader until it is deleted).
+    """
+    return PlanViewLoader(
+        dataset,
+        spec,
+        batch_size,
+        num_workers,
+        threads=threads,
+        pin_memory=pin_memory,
+        **dataloader_kwargs,
+    )
 
 
 def _numpy_ids(ids: Any, name: str) -> np.ndarray:
