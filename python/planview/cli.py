@@ -464,19 +464,18 @@ def _av2_job(args: argparse.Namespace, src: Path, kind: str) -> _Job:
         ) from None
     try:
         if kind == AV2_SCENARIO:
-            if args.map is not None:
-                map_json = Path(args.map)
-                if not map_json.is_file():
-                    raise _RenderError(f"--map {args.map}: no such file")
-            else:
-                map_json = _default_map(src)
-                if map_json is None:
-                    print(
-                        f"planview render: no log_map_archive_*.json beside {src}; drawing the objects "
-                        "without a map (give --map JSON)",
-                        file=sys.stderr,
-                    )
+            if not src.is_file():
+                raise _RenderError(f"{src}: no such file")
+            map_json = Path(args.map) if args.map is not None else _default_map(src)
+            if args.map is not None and not map_json.is_file():
+                raise _RenderError(f"--map {args.map}: no such file")
             log = av2.read_scenario(src, map_json=map_json)
+            if map_json is None:
+                print(
+                    f"planview render: no log_map_archive_*.json beside {src}; drawing the objects "
+                    "without a map (give --map JSON)",
+                    file=sys.stderr,
+                )
             count, name = log.num_steps, src.stem.removeprefix("scenario_")
             what = f"scenario {name}"
         else:
@@ -491,18 +490,19 @@ def _av2_job(args: argparse.Namespace, src: Path, kind: str) -> _Job:
         raise _RenderError(f"{src}: cannot read {_a(kind)}: {e}") from None
     dtype = np.uint8 if args.mode == "binary" else np.float32  # colorize reads coverages in [0, 1]
     spec = av2.spec(mode=args.mode, dtype=dtype, view=args.view)
-    # prepare checks each sample's boxes, classes and pose before anything is drawn, and gives the
-    # channels the summary counts.
-    names = spec.channel_names
-    class_channels = sorted(set(spec.classes.values()))
-    counts = dict.fromkeys((names[c] for c in class_channels), 0)
+    # prepare checks each sample's boxes, classes and pose before anything is drawn.
     try:
         for t, sample in zip(chosen, samples):
-            _, channels = spec.prepare(sample, name=f"frame {t}")
-            for c in class_channels:
-                counts[names[c]] += int((channels == c).sum())
+            spec.prepare(sample, name=f"frame {t}")
     except (TypeError, ValueError) as e:
         raise _RenderError(f"{src}: {e}") from None
+    # Objects by class name (several classes may share a channel), in the spec's order.
+    channel_names = spec.channel_names
+    counts = dict.fromkeys(spec.classes, 0)
+    for sample in samples:
+        for c in sample["classes"]:
+            cls = c if isinstance(c, str) else channel_names[int(c)]
+            counts[cls] = counts.get(cls, 0) + 1
     per_class = ", ".join(f"{n} {k}" for k, n in counts.items())
     summary = (
         f"{_plural(len(chosen), 'frame')} of {what}, "
