@@ -12,6 +12,7 @@ import math
 import pickle
 import re
 import threading
+import time
 import traceback
 import warnings
 import weakref
@@ -313,6 +314,30 @@ class _BufferPool:
             return len(self._idle)
 
 
+class _RenderClock:
+    """The render thread's time and batch count, over a loader's life (all its passes)."""
+
+    def __init__(self) -> None:
+        self.seconds = 0.0
+        self.batches = 0
+        self._lock = threading.Lock()
+
+    def add(self, seconds: float) -> None:
+        with self._lock:
+            self.seconds += seconds
+            self.batches += 1
+
+
+def _timed_render(
+    clock: _RenderClock, spec: PlanView, pool: _BufferPool | None, threads: int, batch: _SampleBatch
+) -> dict[str, Any]:
+    """_render_samples, its time added to the clock."""
+    start = time.perf_counter()
+    result = _render_samples(spec, pool, threads, batch)
+    clock.add(time.perf_counter() - start)
+    return result
+
+
 def _render_samples(
     spec: PlanView, pool: _BufferPool | None, threads: int, batch: _SampleBatch
 ) -> dict[str, Any]:
@@ -441,6 +466,7 @@ class PlanViewLoader:
             **dataloader_kwargs,
         )
         self._pool = None if self._pinned else _BufferPool(spec.shape, spec.dtype)
+        self._clock = _RenderClock()
 
     @property
     def batch_size(self) -> int | None:
@@ -461,6 +487,18 @@ class PlanViewLoader:
     def batch_sampler(self) -> Any:
         """The batch sampler."""
         return self.dataloader.batch_sampler
+
+    @property
+    def render_seconds(self) -> float:
+        """Seconds the render thread spent making batches (checking the samples, rendering, collating
+        the other keys), summed over all passes. That work overlaps the caller's use of the previous
+        batch: the time the caller waits for batches is what it costs."""
+        return self._clock.seconds
+
+    @property
+    def batches_rendered(self) -> int:
+        """The number of batches made so far, over all passes."""
+        return self._clock.batches
 
     def __iter__(self) -> PlanViewIterator:
         """A new pass over the dataset."""
@@ -494,6 +532,7 @@ class PlanViewIterator:
         """Starts the workers (before the render thread, so that fork copies no running thread)."""
         self._spec = owner.spec
         self._pool = owner._pool
+        self._clock = owner._clock
         self._threads = owner.threads
         self._samples: Iterator[_SampleBatch] | None = iter(owner.dataloader)
         self._executor: ThreadPoolExecutor | None = ThreadPoolExecutor(
@@ -532,7 +571,9 @@ class PlanViewIterator:
                 self._pending.append(failed)
                 return
             self._pending.append(
-                self._executor.submit(_render_samples, self._spec, self._pool, self._threads, batch)
+                self._executor.submit(
+                    _timed_render, self._clock, self._spec, self._pool, self._threads, batch
+                )
             )
 
     def close(self) -> None:

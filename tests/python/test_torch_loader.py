@@ -65,6 +65,7 @@ def test_batches_equal_collate_and_per_sample_rendering():
     assert len(loader) == 3
     batches = list(loader)
     assert len(batches) == 3
+    assert loader.batches_rendered == 3 and loader.render_seconds > 0
     for k, batch in enumerate(batches):
         indices = list(range(4 * k, min(4 * k + 4, 10)))
         check_batch(batch, indices)  # pixels against hand-turned boxes, every other key as collate
