@@ -1,16 +1,15 @@
-"""The torch side of the data: a Dataset of sample dicts for pv.PlanView, and a collate_fn that builds
-the MPV batch with planview.torch.collate and records how long that took."""
+"""The torch side of the data: a Dataset of sample dicts for pv.PlanView, and the loader that renders
+their MPV batches with planview.torch.loader."""
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 
 import numpy as np
 import planview as pv
 import planview.torch as pvt
 import torch
-from torch.utils.data import Dataset
+from torch.utils.data import Dataset, Sampler
 
 from .estimates import Estimates
 from .scenes import CLASS_NAMES, Frame
@@ -59,15 +58,28 @@ class DrivingFrames(Dataset):
         }
 
 
-class TimedCollate:
-    """planview.torch.collate(spec), plus the batch's MPV rendering time in seconds under "render_s"
-    (measured inside the worker that collates). Picklable, for DataLoader workers."""
-
-    def __init__(self, spec: pv.PlanView) -> None:
-        self.collate = pvt.collate(spec)
-
-    def __call__(self, samples: list[dict]) -> dict:
-        start = time.perf_counter()
-        batch = self.collate(samples)
-        batch["render_s"] = time.perf_counter() - start
-        return batch
+def make_loader(
+    dataset: Dataset,
+    spec: pv.PlanView,
+    batch_size: int,
+    num_workers: int,
+    sampler: Sampler | None = None,
+    shuffle: bool = False,
+    seed: int = 0,
+    multiprocessing_context: str | None = None,
+) -> pvt.PlanViewLoader:
+    """planview.torch.loader of the dataset: the workers send the samples (boxes, classes, headings,
+    actions, and the front images stacked in shared memory) and the MPV batch is rendered in this
+    process, one batch ahead of the training step; its render_seconds and batches_rendered say how
+    long that took. Shuffled by a generator seeded with `seed` unless a sampler is given."""
+    return pvt.loader(
+        dataset,
+        spec,
+        batch_size=batch_size,
+        num_workers=num_workers,
+        shuffle=shuffle and sampler is None,
+        sampler=sampler,
+        generator=torch.Generator().manual_seed(seed),
+        persistent_workers=num_workers > 0,  # not started again every epoch
+        multiprocessing_context=multiprocessing_context if num_workers > 0 else None,
+    )

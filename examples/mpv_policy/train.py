@@ -26,11 +26,11 @@ import torch
 import torch.distributed as dist
 from planview import metrics
 from torch.nn.parallel import DistributedDataParallel
-from torch.utils.data import DataLoader, Subset
+from torch.utils.data import Subset
 from torch.utils.data.distributed import DistributedSampler
 
 from .camera_view import front_camera, render_front
-from .data import DrivingFrames, TimedCollate, mpv_spec
+from .data import DrivingFrames, make_loader, mpv_spec
 from .estimates import EXACT, NOISY, estimate, score
 from .policy import NUM_ACTIONS, Policy
 from .scenes import ACTIONS, generate_episodes
@@ -153,21 +153,19 @@ def build_data(args: argparse.Namespace, log) -> dict:
     return out
 
 
-def _loader(dataset, spec, args, sampler=None, shuffle=False, seed=0) -> DataLoader:
-    generator = torch.Generator().manual_seed(seed)
-    return DataLoader(
+def _loader(dataset, spec, args, sampler=None, shuffle=False, seed=0):
+    return make_loader(
         dataset,
-        batch_size=args.batch_size,
-        shuffle=shuffle and sampler is None,
+        spec,
+        args.batch_size,
+        args.num_workers,
         sampler=sampler,
-        num_workers=args.num_workers,
-        collate_fn=TimedCollate(spec),
-        generator=generator,
-        persistent_workers=args.num_workers > 0,  # not forked again every epoch
+        shuffle=shuffle,
+        seed=seed,
         # Under torchrun the process group's gloo threads already run: a worker forked from
         # this process could inherit a lock one of them holds. forkserver forks the workers
         # from a clean server process instead.
-        multiprocessing_context="forkserver" if args.num_workers > 0 and _distributed() else None,
+        multiprocessing_context="forkserver" if _distributed() else None,
     )
 
 
@@ -193,7 +191,7 @@ def train_variant(variant: Variant, data: dict, args, rank: int, world: int, log
     opt = torch.optim.Adam(model.parameters(), lr=args.lr)
     sampler = DistributedSampler(train, world, rank, shuffle=True, seed=args.seed) if world > 1 else None
     loader = _loader(train, spec, args, sampler=sampler, shuffle=True, seed=args.seed)
-    render_s, step_s, wait_s, batches = 0.0, 0.0, 0.0, 0
+    step_s, wait_s, batches = 0.0, 0.0, 0
     start = time.perf_counter()
     for epoch in range(args.epochs):
         if sampler is not None:
@@ -210,13 +208,13 @@ def train_variant(variant: Variant, data: dict, args, rank: int, world: int, log
             loss.backward()
             opt.step()
             step_s += time.perf_counter() - t0
-            render_s += batch["render_s"]
             batches += 1
             total += loss.item() * len(batch["action"])
             count += len(batch["action"])
             t_wait = time.perf_counter()
         log(f"  epoch {epoch + 1}/{args.epochs}: train loss {total / max(count, 1):.3f}")
     train_s = time.perf_counter() - start
+    render_s = loader.render_seconds  # on the loader's render thread, overlapping the steps
 
     # Held-out: rank r scores frames r, r + world, ... (no padding), then the sums are all-reduced.
     shard = Subset(val, range(rank, len(val), world))
@@ -263,7 +261,8 @@ def main(argv: list[str] | None = None) -> dict:
     """Run the ablation; returns {"table": markdown, "rows": [(name, result dict)], "estimates": metrics}."""
     args = parse_args(argv)
     rank, world = _setup_distributed()
-    # One core per process is left to its DataLoader workers; two threads fighting over one core
+    # One core per process is left to its DataLoader workers and the loader's render thread; two
+    # threads fighting over one core
     # (or with other jobs) made steps several times slower here.
     torch.set_num_threads(max(1, (os.cpu_count() or 1) // world - (1 if args.num_workers else 0)))
 
@@ -301,7 +300,7 @@ def main(argv: list[str] | None = None) -> dict:
             r = train_variant(v, data, args, rank, world, log)
             log(
                 f"  held-out perplexity {r['perplexity']:.3f} nats; per batch: "
-                f"MPV render + collate {r['render_ms']:.2f} ms (in the workers), "
+                f"MPV render + collate {r['render_ms']:.2f} ms (render thread), "
                 f"model step {r['step_ms']:.1f} ms, waiting for data {r['wait_ms']:.1f} ms; "
                 f"training {r['train_s']:.0f} s"
             )
@@ -312,7 +311,7 @@ def main(argv: list[str] | None = None) -> dict:
         wait_ms = float(np.mean([r["wait_ms"] for _, r in rows]))
         timing = (
             f"per batch of {args.batch_size}: MPV render + collate {render_ms:.2f} ms "
-            f"(in the DataLoader workers), model step {step_ms:.1f} ms, "
+            f"(on the loader's render thread, during the steps), model step {step_ms:.1f} ms, "
             f"the trainer waiting for data {wait_ms:.1f} ms; "
             f"front view {data['front_ms_per_frame']:.2f} ms per frame, rendered once"
         )

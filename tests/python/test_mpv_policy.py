@@ -96,14 +96,13 @@ def _samples(view: str, n: int = 24):
 
 @pytest.mark.parametrize("view", ["travel", "north"])
 def test_mpv_batches_equal_direct_rendering(view):
-    """The DataLoader's (B, C, H, W) MPV (2 workers, planview.torch.collate) equals pv.render of each
+    """The loader's (B, C, H, W) MPV (2 workers, planview.torch.loader) equals pv.render of each
     frame's estimated boxes plus the ego's 4.5 x 1.9 m box in channel 2, turned by hand for north-up:
     (x, y) -> R(psi)(x, y), yaw + psi."""
     frames, est, dataset, spec = _samples(view)
-    loader = torch.utils.data.DataLoader(
-        dataset, batch_size=8, num_workers=2, collate_fn=data.TimedCollate(spec)
-    )
+    loader = data.make_loader(dataset, spec, batch_size=8, num_workers=2)
     plans = torch.cat([b["plan_view"] for b in loader]).numpy()
+    assert loader.batches_rendered == 3
     assert plans.shape == (len(frames), 3, 32, 32) and plans.dtype == np.float32
     drawn = 0
     for i, (f, e) in enumerate(zip(frames, est)):
@@ -196,7 +195,9 @@ def test_smoke_run_in_process(tmp_path, capsys):
     for _, r in result["rows"]:
         assert math.isfinite(r["perplexity"]) and r["render_ms"] > 0 and r["step_ms"] > 0
     assert re.search(
-        r"MPV render \+ collate [0-9.]+ ms \(in the DataLoader workers\), model step [0-9.]+ ms", printed
+        r"MPV render \+ collate [0-9.]+ ms \(on the loader's render thread, during the steps\), "
+        r"model step [0-9.]+ ms",
+        printed,
     )
     assert 0 < result["estimates"]["os"] < 1 and 0 < result["estimates"]["dim"] < 1
     assert "rank 0 of 1: done" in printed
