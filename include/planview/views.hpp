@@ -121,6 +121,92 @@ Box<T> world_box_to_ego(const Box<T>& box, const EgoPose<T>& pose) {
   return {o[0], o[1], o[2], o[3], o[4]};
 }
 
+/// A rigid motion of the plane, p -> R(angle) (p - origin): a shift, then a turn about
+/// the origin. It is the one map a renderer applies to world-frame inputs: shifting
+/// first (in double) keeps world coordinates far from 0 from cancelling in large
+/// products. Build it with world_to_grid or turn.
+template <typename T>
+struct RigidTransform {
+  double origin_x = 0, origin_y = 0;  ///< subtracted first, metres
+  T angle = T(0);                     ///< then turned counter-clockwise by this, radians
+  double c = 1, s = 0;                ///< cos(angle), sin(angle)
+
+  /// World points to the frame of a grid with ego_heading `heading`: world_points_to_ego
+  /// by pose, then rotate_points by heading, as one motion: R(heading) R(-psi) (p - t) =
+  /// R(heading - psi) (p - t). Example: pose (10, 5, pi/2), heading 0 takes the world
+  /// point (10, 6) to (1, 0): one metre towards the world's +Y is to the right of an ego
+  /// heading towards -X.
+  static RigidTransform world_to_grid(const EgoPose<T>& pose, T heading) {
+    RigidTransform m;
+    m.origin_x = double(pose.x);
+    m.origin_y = double(pose.y);
+    m.set_angle(heading - pose.heading);
+    return m;
+  }
+
+  /// The turn by heading about the origin (rotate_points).
+  static RigidTransform turn(T heading) {
+    RigidTransform m;
+    m.set_angle(heading);
+    return m;
+  }
+
+  /// Writes m points (rows of X, Y) moved; out_m2 may be xy_m2 (in place).
+  void apply_points(const T* xy_m2, std::size_t m, T* out_m2) const {
+    for (std::size_t i = 0; i < m; ++i) {
+      const double dx = double(xy_m2[2 * i]) - origin_x, dy = double(xy_m2[2 * i + 1]) - origin_y;
+      out_m2[2 * i] = static_cast<T>(c * dx - s * dy);
+      out_m2[2 * i + 1] = static_cast<T>(s * dx + c * dy);
+    }
+  }
+
+  /// Writes n boxes (rows of x, y, yaw, length, width) moved: centre as apply_points,
+  /// yaw wrap_angle(yaw + angle), sizes unchanged. out_n5 may be boxes_n5.
+  void apply_boxes(const T* boxes_n5, std::size_t n, T* out_n5) const {
+    for (std::size_t i = 0; i < n; ++i) {
+      const T* b = boxes_n5 + 5 * i;
+      T* o = out_n5 + 5 * i;
+      const T yaw = b[2], length = b[3], width = b[4];
+      apply_points(b, 1, o);
+      o[2] = wrap_angle(yaw + angle);
+      o[3] = length;
+      o[4] = width;
+    }
+  }
+
+ private:
+  void set_angle(T a) {
+    angle = a;
+    c = std::cos(double(a));
+    s = std::sin(double(a));
+  }
+};
+
+/// Throws std::invalid_argument naming `ego_pose` unless x, y and heading are finite.
+template <typename T>
+void check_ego_pose(const EgoPose<T>& pose) {
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.heading))
+    throw std::invalid_argument("ego_pose: is not finite");
+}
+
+/// Writes n world-frame boxes in the frame of grid, drawn with ego_heading 0: centre
+/// R(grid.ego_heading - psi) (c - t), yaw wrap_angle(yaw + grid.ego_heading - psi), as
+/// world_to_ego followed by rotate_boxes in one motion (RigidTransform::world_to_grid).
+/// Throws std::invalid_argument naming `ego_pose` when the pose is not finite, or
+/// `boxes` when a finite box's centre overflows; non-finite boxes stay non-finite (for
+/// check_render_args to name). out_n5 may be boxes_n5.
+template <typename T>
+void world_boxes_to_grid(const T* boxes_n5, std::size_t n, const EgoPose<T>& pose, const PlanGrid<T>& grid, T* out_n5) {
+  check_ego_pose(pose);
+  const RigidTransform<T> motion = RigidTransform<T>::world_to_grid(pose, grid.ego_heading);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool finite = std::isfinite(boxes_n5[5 * i]) && std::isfinite(boxes_n5[5 * i + 1]);
+    motion.apply_boxes(boxes_n5 + 5 * i, 1, out_n5 + 5 * i);
+    if (finite && !(std::isfinite(out_n5[5 * i]) && std::isfinite(out_n5[5 * i + 1])))
+      throw std::invalid_argument("boxes: row " + std::to_string(i) + " is not finite once taken to the ego frame");
+  }
+}
+
 /// Turns a gradient with respect to turned boxes (rows dL/d(x', y', yaw', length,
 /// width), boxes turned by heading as rotate_boxes) into one with respect to the
 /// boxes before the turn, in place: (dL/dx, dL/dy) = R(heading)^T (dL/dx', dL/dy'),

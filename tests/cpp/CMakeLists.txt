@@ -40,6 +40,11 @@ add_executable(planview_views_tests test_views.cpp)
 target_link_libraries(planview_views_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
 planview_warnings(planview_views_tests)
 catch_discover_tests(planview_views_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
+# Whole map layers in one call (raster/layers.hpp), its own executable so it builds quickly.
+add_executable(planview_layers_tests test_layers_ragged.cpp)
+target_link_libraries(planview_layers_tests PRIVATE planview_catch_main planview::planview Catch2::Catch2)
+planview_warnings(planview_layers_tests)
+catch_discover_tests(planview_layers_tests TEST_PREFIX "cpp/" PROPERTIES LABELS cpp)
 # The PLANVIEW_ISA environment variable, read once per process.
 foreach(_pv_isa scalar sse2 avx2 avx512 neon bogus)
   add_test(NAME "cpp/PLANVIEW_ISA=${_pv_isa}" COMMAND planview_tests "PLANVIEW_ISA selects the backend")

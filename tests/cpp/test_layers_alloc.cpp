@@ -1,7 +1,8 @@
 // Map layers without heap allocation: draw_polyline and draw_polyline's checks allocate
 // nothing; fill_polygon and fill_polygon_coverage allocate nothing once their scratch has
-// grown to the polygon (reused across calls). This executable links
-// allocation_counter.cpp, whose global operator new counts allocations around the calls.
+// grown to the polygon (reused across calls), nor do the whole-layer calls of layers.hpp
+// (world vertices with a pose included) once their LayerScratch has grown. This executable
+// links allocation_counter.cpp, whose global operator new counts allocations around the calls.
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include "allocation_counter.hpp"
+#include "planview/raster/layers.hpp"
 #include "planview/raster/polygon.hpp"
 #include "planview/raster/polyline.hpp"
 
@@ -54,4 +56,44 @@ TEMPLATE_TEST_CASE("layers: polygons and polylines make no heap allocation", "[l
   double total = 0;
   for (float x : out) total += x;
   CHECK(total > 1000);  // something was drawn
+}
+
+TEST_CASE("layers: whole layers with a pose make no heap allocation once the scratch has grown", "[layers][alloc]") {
+  const planview::PlanGrid<double> grid(128, 128, -16.0, 16.0, -16.0, 16.0, 0.4);
+  const planview::EgoPose<double> pose{512.0, -64.0, 1.1};
+  // 40 polylines of 5 vertices around the pose, flat with offsets, in two channels.
+  std::vector<double> xy;
+  std::vector<std::int64_t> offsets = {0};
+  std::vector<int> channels;
+  std::vector<double> thickness;
+  for (int i = 0; i < 40; ++i) {
+    for (int k = 0; k < 5; ++k) {
+      xy.push_back(pose.x - 15 + 0.75 * i + 0.3 * k);
+      xy.push_back(pose.y - 12 + 5.0 * k + (i % 3));
+    }
+    offsets.push_back(offsets.back() + 5);
+    channels.push_back(i % 2);
+    thickness.push_back(0.2 + 0.01 * i);
+  }
+  std::vector<double> values(xy.size() / 2, 0.5);
+  std::vector<float> values_f(values.size(), 0.5f);
+  std::vector<float> out(static_cast<std::size_t>(2 * grid.num_pixels()), 0.0f);
+  std::vector<std::uint8_t> out8(out.size(), 0);
+  planview::LayerScratch<double> scratch;
+  auto all = [&] {
+    planview::fill_polygons(xy.data(), offsets.data(), 40, channels.data(), grid, 2, 1.0f, out.data(), &pose, scratch);
+    planview::fill_polygons_coverage(xy.data(), offsets.data(), 40, channels.data(), grid, 2, 0.5, out8.data(),
+                                     planview::CoverageCombine::sum, &pose, scratch);
+    planview::draw_polylines(xy.data(), offsets.data(), 40, channels.data(), thickness.data(), values_f.data(), grid, 2,
+                             0.0f, out.data(), &pose, scratch);
+    planview::draw_polylines_coverage(xy.data(), offsets.data(), 40, channels.data(), thickness.data(), values.data(),
+                                      grid, 2, 1.0, out.data(), planview::CoverageCombine::sum, &pose, scratch);
+  };
+  all();  // grows the scratch
+  const long before = allocation_count();
+  for (int k = 0; k < 3; ++k) all();
+  CHECK(allocation_count() == before);
+  double total = 0;
+  for (float x : out) total += x;
+  CHECK(total > 100);  // something was drawn
 }

@@ -27,16 +27,11 @@
 #include "planview/detail/config.hpp"
 #include "planview/detail/sincos.hpp"
 #include "planview/grid.hpp"
+#include "planview/raster/coverage_combine.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
 
 namespace planview {
-
-/// How the coverages of the boxes of one class combine in a pixel.
-enum class CoverageCombine {
-  sum,  ///< saturating sum min(1, sum of coverages): exact for boxes that do not overlap
-  max,  ///< the largest coverage of any one box
-};
 
 namespace detail {
 
@@ -92,19 +87,13 @@ struct CoverageFrame {
   double cx, cy, hw, hl, sn, cs;
 };
 
-/// The first part of setup_coverage_quad: false (the box is empty) when box's bounding
-/// circle misses the grid, in O(1) and before any trigonometry, or when the box misses
-/// the grid's circumscribed disc; a box far larger than the grid is cut down to its
-/// part within that disc (the same intersection with the grid): corners ~1e100 px away
-/// would otherwise cancel every pixel's area away. Boxes within the disc are unchanged.
-template <typename T>
-bool coverage_frame(const Box<T>& box, const CoverageGrid& g, CoverageFrame& f) {
-  const double x = double(box.x), y = double(box.y);
-  double hw = double(box.width) / 2, hl = double(box.length) / 2;
-  const double radius = hw + hl;
-  if (!(x + radius > g.x0 && x - radius < g.x1 && y + radius > g.y0 && y - radius < g.y1)) return false;
-  double sn, cs;
-  fast_sincos(double(box.yaw), sn, cs);
+/// coverage_frame of the box centred on (x, y) with half sizes hw (across) and hl
+/// (along), heading given by its sine and cosine: false when it misses the grid's
+/// circumscribed disc; a box far larger than the grid is cut down to its part within
+/// that disc (the same intersection with the grid): corners ~1e100 px away would
+/// otherwise cancel every pixel's area away. Boxes within the disc are unchanged.
+inline bool coverage_frame_oriented(double x, double y, double hw, double hl, double sn, double cs,
+                                    const CoverageGrid& g, CoverageFrame& f) {
   double cx = x, cy = y;
   const double gx = 0.5 * (g.x0 + g.x1), gy = 0.5 * (g.y0 + g.y1);
   const double disc = g.disc;
@@ -121,6 +110,24 @@ bool coverage_frame(const Box<T>& box, const CoverageGrid& g, CoverageFrame& f) 
   }
   f = CoverageFrame{cx, cy, hw, hl, sn, cs};
   return true;
+}
+
+/// Whether a box centred on (x, y) with bounding circle radius `radius` may reach the grid.
+PLANVIEW_ALWAYS_INLINE bool coverage_circle_meets(double x, double y, double radius, const CoverageGrid& g) {
+  return x + radius > g.x0 && x - radius < g.x1 && y + radius > g.y0 && y - radius < g.y1;
+}
+
+/// The first part of setup_coverage_quad: false (the box is empty) when box's bounding
+/// circle misses the grid, in O(1) and before any trigonometry, or as
+/// coverage_frame_oriented.
+template <typename T>
+bool coverage_frame(const Box<T>& box, const CoverageGrid& g, CoverageFrame& f) {
+  const double x = double(box.x), y = double(box.y);
+  const double hw = double(box.width) / 2, hl = double(box.length) / 2;
+  if (!coverage_circle_meets(x, y, hw + hl, g)) return false;
+  double sn, cs;
+  fast_sincos(double(box.yaw), sn, cs);
+  return coverage_frame_oriented(x, y, hw, hl, sn, cs, g, f);
 }
 
 /// The second part of setup_coverage_quad: the corners in pixel units, their bounds,

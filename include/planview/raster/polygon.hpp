@@ -14,9 +14,11 @@
 // the nonzero rule for simple polygons (a self-intersecting one is filled even-odd).
 //
 // Pixels are composited by max: out = max(out, value), so a polygon never lowers
-// a pixel and layers compose with pv.render's output. Memory: one scratch buffer of
-// M edges and M crossings (PolygonScratch, reusable across calls; the overloads
-// without one allocate it once per call); nothing is allocated per row.
+// a pixel and layers compose with pv.render's output. In coverage mode the exact
+// area fraction a is composited by max, or by the saturating sum (CoverageCombine),
+// which is exact where polygons tile without overlapping. Memory: one scratch
+// buffer of M edges and M crossings (PolygonScratch, reusable across calls; the
+// overloads without one allocate it once per call); nothing is allocated per row.
 #pragma once
 
 #include <algorithm>
@@ -30,6 +32,8 @@
 
 #include "planview/detail/config.hpp"
 #include "planview/grid.hpp"
+#include "planview/raster/coverage_box.hpp"
+#include "planview/raster/coverage_combine.hpp"
 #include "planview/views.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
@@ -57,14 +61,21 @@ struct PolygonEdge {
   }
 };
 
+/// One rectangle of a coverage sweep that draws several as one (a polyline's segments),
+/// and the value it is drawn with.
+struct CoverageShape {
+  CoverageQuad quad;
+  double value;
+};
+
 /// ceil(x) for x already clamped into [-1, H + 1] (no overflow).
 inline std::int64_t ceil_small(double x) { return static_cast<std::int64_t>(std::ceil(x)); }
 
-/// The value composited by max: out = max(out, value).
+/// The value composited by max: out = max(out, value). Every pixel is stored (the same
+/// value where it does not grow), which lets the compiler vectorize the loop.
 template <typename Out>
 PLANVIEW_ALWAYS_INLINE void max_span(Out* row, std::int64_t begin, std::int64_t end, Out value) {
-  for (std::int64_t c = begin; c < end; ++c)
-    if (row[c] < value) row[c] = value;
+  for (std::int64_t c = begin; c < end; ++c) row[c] = row[c] < value ? value : row[c];
 }
 
 /// A clamp of x into [lo, hi] that also sends NaN to lo.
@@ -75,11 +86,13 @@ inline double clamp_nan_low(double x, double lo, double hi) { return x > lo ? (x
 /// Scratch space of fill_polygon: M edges and M crossings. Reuse one across calls
 /// (and polygons) to allocate only when a polygon has more vertices than any before.
 struct PolygonScratch {
-  std::vector<detail::PolygonEdge> edges;  // sorted by first row
-  std::vector<std::size_t> active;         // indices into edges
-  std::vector<double> crossings;           // of one row
-  std::vector<double> clip_a, clip_b;      // coverage mode: the polygon clipped to the grid
-  std::vector<double> accumulator;         // coverage mode: one row's signed areas, W + 2
+  std::vector<detail::PolygonEdge> edges;     // sorted by first row
+  std::vector<std::size_t> active;            // indices into edges (or shapes)
+  std::vector<double> crossings;              // of one row
+  std::vector<double> clip_a, clip_b;         // coverage mode: the polygon clipped to the grid
+  std::vector<double> accumulator;            // coverage mode: one row's signed areas, W + 2; all 0 between uses
+  std::vector<detail::CoverageShape> shapes;  // coverage polylines: the segments' rectangles
+  std::vector<double> row_best;  // coverage polylines: one row's largest coverage per column, W; -inf between uses
 
   /// Makes room for a polygon of m vertices (with the coverage buffers, the only places
   /// that allocate).
@@ -115,28 +128,12 @@ void check_polygon_args(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, 
   }
 }
 
-/// Fills the simple polygon with vertices xy_m2 (m rows of plan X, Y in metres,
-/// either orientation, implicitly closed: the first vertex need not be repeated)
-/// into channel, an H x W row-major buffer: every pixel whose centre lies inside
-/// (top-left rule on edges, see the file comment) becomes max(pixel, value); the
-/// polygon is clipped to the grid. Fewer than 3 vertices, zero area, repeated or
-/// collinear vertices draw only what the centre rule says (usually nothing) and
-/// never fail. Out may be uint8_t, bool, float or double.
-///
-/// Preconditions are those of check_polygon_args, checked first: on
-/// std::invalid_argument nothing has been written. Allocates only when scratch
-/// must grow; O(m log m + rows * (edges crossing a row)) time. With
-/// grid.ego_heading != 0 the vertices are first turned by it (views.hpp) into one
-/// temporary buffer (one allocation per call).
+namespace detail {
+
+/// fill_polygon after its checks, on a grid with ego_heading 0.
 template <typename T, typename Out>
-void fill_polygon(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, Out value, Out* channel,
-                  PolygonScratch& scratch) {
-  check_polygon_args(xy_m2, m, grid);
-  if (grid.ego_heading != T(0)) {
-    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
-    fill_polygon(turned.data(), m, turned.grid, value, channel, scratch);
-    return;
-  }
+void fill_polygon_unchecked(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, Out value, Out* channel,
+                            PolygonScratch& scratch) {
   if (m < 3) return;  // no area: the centre rule sets nothing
   scratch.reserve(m);
   auto& edges = scratch.edges;
@@ -155,7 +152,7 @@ void fill_polygon(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, Out va
       std::swap(ua, ub);
       std::swap(va, vb);
     }
-    detail::PolygonEdge e;
+    PolygonEdge e;
     e.u_a = ua;
     e.v_a = va;
     e.u_b = ub;
@@ -164,13 +161,12 @@ void fill_polygon(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, Out va
     e.slope = e.du / e.dv;
     e.exact_slope = std::isfinite(e.du) && std::isfinite(e.slope);
     // Rows r with va <= r < vb are ceil(va) <= r < ceil(vb); clamped to [0, H].
-    e.first = std::max<std::int64_t>(0, detail::ceil_small(detail::clamp_nan_low(va, -1.0, rows)));
-    e.end = std::max<std::int64_t>(0, detail::ceil_small(detail::clamp_nan_low(vb, -1.0, rows)));
+    e.first = std::max<std::int64_t>(0, ceil_small(clamp_nan_low(va, -1.0, rows)));
+    e.end = std::max<std::int64_t>(0, ceil_small(clamp_nan_low(vb, -1.0, rows)));
     if (e.first < e.end) edges.push_back(e);
   }
   if (edges.empty()) return;
-  std::sort(edges.begin(), edges.end(),
-            [](const detail::PolygonEdge& a, const detail::PolygonEdge& b) { return a.first < b.first; });
+  std::sort(edges.begin(), edges.end(), [](const PolygonEdge& a, const PolygonEdge& b) { return a.first < b.first; });
 
   auto& active = scratch.active;
   auto& xs = scratch.crossings;
@@ -204,11 +200,38 @@ void fill_polygon(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, Out va
     Out* row = channel + r * width;
     for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
       // Columns c with xs[k] <= c < xs[k + 1]: [ceil(lo), ceil(hi)), clamped to [0, W].
-      const std::int64_t begin = detail::ceil_small(detail::clamp_nan_low(xs[k], 0.0, columns));
-      const std::int64_t end = detail::ceil_small(detail::clamp_nan_low(xs[k + 1], 0.0, columns));
-      detail::max_span(row, begin, end, value);
+      const std::int64_t begin = ceil_small(clamp_nan_low(xs[k], 0.0, columns));
+      const std::int64_t end = ceil_small(clamp_nan_low(xs[k + 1], 0.0, columns));
+      max_span(row, begin, end, value);
     }
   }
+}
+
+}  // namespace detail
+
+/// Fills the simple polygon with vertices xy_m2 (m rows of plan X, Y in metres,
+/// either orientation, implicitly closed: the first vertex need not be repeated)
+/// into channel, an H x W row-major buffer: every pixel whose centre lies inside
+/// (top-left rule on edges, see the file comment) becomes max(pixel, value); the
+/// polygon is clipped to the grid. Fewer than 3 vertices, zero area, repeated or
+/// collinear vertices draw only what the centre rule says (usually nothing) and
+/// never fail. Out may be uint8_t, bool, float or double.
+///
+/// Preconditions are those of check_polygon_args, checked first: on
+/// std::invalid_argument nothing has been written. Allocates only when scratch
+/// must grow; O(m log m + rows * (edges crossing a row)) time. With
+/// grid.ego_heading != 0 the vertices are first turned by it (views.hpp) into one
+/// temporary buffer (one allocation per call).
+template <typename T, typename Out>
+void fill_polygon(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, Out value, Out* channel,
+                  PolygonScratch& scratch) {
+  check_polygon_args(xy_m2, m, grid);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
+    detail::fill_polygon_unchecked(turned.data(), m, turned.grid, value, channel, scratch);
+    return;
+  }
+  detail::fill_polygon_unchecked(xy_m2, m, grid, value, channel, scratch);
 }
 
 /// fill_polygon with a scratch buffer allocated for this call.
@@ -251,10 +274,8 @@ inline void clip_half_plane(const std::vector<double>& in, std::vector<double>& 
 /// sums of acc over the columns are then the covered areas of the cells.
 inline void accumulate_piece(double xa, double xb, double d, double* acc) {
   const double x0 = xa < xb ? xa : xb, x1 = xa < xb ? xb : xa;
-  const double x0floor = std::floor(x0);
-  const std::int64_t x0i = static_cast<std::int64_t>(x0floor);
-  const double x1ceil = std::ceil(x1);
-  const std::int64_t x1i = static_cast<std::int64_t>(x1ceil);
+  const std::int64_t x0i = floor_nonnegative(x0), x1i = ceil_nonnegative_d(x1);  // 0 <= x <= W: no libm call
+  const double x0floor = double(x0i), x1ceil = double(x1i);
   if (x1i <= x0i + 1) {
     const double xmf = 0.5 * (xa + xb) - x0floor;
     acc[x0i] += d - d * xmf;
@@ -279,34 +300,58 @@ inline void accumulate_piece(double xa, double xb, double d, double* acc) {
   acc[x1i] += d * am;
 }
 
-/// The value stored for coverage a in [0, 1] of a shape drawn with value v.
-template <typename Out>
-Out coverage_value(double a, double v) {
-  if constexpr (std::is_same<Out, std::uint8_t>::value) {
-    const double x = 255.0 * a * v;
-    return static_cast<std::uint8_t>(std::lround(x < 0 ? 0 : (x > 255 ? 255 : x)));
-  } else {
-    return static_cast<Out>(a * v);
+/// The polygon in a (interleaved u, v pixel units) clipped to [0, W] x [0, H], b being
+/// workspace; a polygon already inside is left as it is.
+inline void clip_to_grid(std::vector<double>& a, std::vector<double>& b, double W, double H) {
+  double lo_u = 0.0, hi_u = W, lo_v = 0.0, hi_v = H;
+  for (std::size_t i = 0; i + 1 < a.size(); i += 2) {
+    lo_u = std::min(lo_u, a[i]);
+    hi_u = std::max(hi_u, a[i]);
+    lo_v = std::min(lo_v, a[i + 1]);
+    hi_v = std::max(hi_v, a[i + 1]);
   }
-}
-
-/// Exact coverage of the polygon in scratch.clip_a, given in pixel units (u = (X - x0) / sx,
-/// v = (y1 - Y) / sy; pixel (r, c) is [c, c + 1] x [r, r + 1]), max-composited into channel.
-template <typename Out>
-void coverage_fill_pixel_units(std::int64_t height, std::int64_t width, double value, Out* channel,
-                               PolygonScratch& scratch) {
-  auto& a = scratch.clip_a;
-  auto& b = scratch.clip_b;
-  const double W = double(width), H = double(height);
+  if (lo_u == 0.0 && hi_u == W && lo_v == 0.0 && hi_v == H) return;  // inside already
   clip_half_plane(a, b, 0, 0.0, -1.0);  // u >= 0
   clip_half_plane(b, a, 0, W, 1.0);     // u <= W
   clip_half_plane(a, b, 1, 0.0, -1.0);  // v >= 0
   clip_half_plane(b, a, 1, H, 1.0);     // v <= H
+}
+
+/// Coverage a of a shape drawn with value v in the output's units: 255 a v for uint8
+/// (rounded when stored), a v otherwise.
+template <typename Out>
+PLANVIEW_ALWAYS_INLINE double coverage_scaled(double a, double v) {
+  if constexpr (std::is_same<Out, std::uint8_t>::value) {
+    return 255.0 * a * v;
+  } else {
+    return a * v;
+  }
+}
+
+/// Composites x = coverage_scaled(a, v) into a pixel. max: max(pixel, x). sum, the
+/// saturating sum: min(255, pixel + round(x)) for uint8, min(1, pixel + x) for floats,
+/// never lowering a pixel (one already above 1, or a negative x, leaves it as it is).
+template <typename Out>
+PLANVIEW_ALWAYS_INLINE void composite_coverage(Out& pixel, double x, CoverageCombine combine) {
+  if constexpr (std::is_same<Out, std::uint8_t>::value) {
+    const int q = static_cast<int>(std::lround(x < 0 ? 0 : (x > 255 ? 255 : x)));
+    const int t = combine == CoverageCombine::sum ? pixel + q : (q > pixel ? q : pixel);
+    pixel = static_cast<std::uint8_t>(t > 255 ? 255 : t);
+  } else if (combine == CoverageCombine::sum) {
+    const double t = std::min(1.0, double(pixel) + x);
+    if (double(pixel) < t) pixel = static_cast<Out>(t);
+  } else {
+    const Out v = static_cast<Out>(x);
+    if (pixel < v) pixel = v;
+  }
+}
+
+/// Appends the non-horizontal edges of the closed polygon a (interleaved u, v pixel
+/// units, inside [0, W] x [0, H]) to edges, top endpoint first, each touching rows
+/// floor(v_a) .. ceil(v_b) - 1 (below height); exact_slope holds the edge's direction,
+/// the sign of its area.
+inline void append_coverage_edges(const std::vector<double>& a, std::int64_t height, std::vector<PolygonEdge>& edges) {
   const std::size_t n = a.size() / 2;
-  if (n < 3) return;
-  // Edges in these units, top endpoint first: rows floor(v_a) .. ceil(v_b) - 1 are touched.
-  auto& edges = scratch.edges;
-  edges.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t j = i + 1 < n ? i + 1 : 0;
     double ua = a[2 * i], va = a[2 * i + 1], ub = a[2 * j], vb = a[2 * j + 1];
@@ -323,15 +368,71 @@ void coverage_fill_pixel_units(std::int64_t height, std::int64_t width, double v
     e.dv = vb - va;
     e.du = ub - ua;
     e.slope = e.du / e.dv;
-    e.exact_slope = down;  // here: the edge's direction (the sign of its area)
-    e.first = static_cast<std::int64_t>(std::floor(va));
-    e.end = std::min<std::int64_t>(height, static_cast<std::int64_t>(std::ceil(vb)));
+    e.exact_slope = down;
+    e.first = floor_nonnegative(va);  // 0 <= v <= H once clipped
+    e.end = std::min<std::int64_t>(height, ceil_nonnegative_d(vb));
     if (e.first < e.end) edges.push_back(e);
   }
+}
+
+/// Accumulates the piece of edge e inside row strip r (e.first <= r < e.end) into acc and
+/// widens [lo, hi] to its columns; an edge that only touches the strip adds nothing.
+PLANVIEW_ALWAYS_INLINE void accumulate_edge_in_row(const PolygonEdge& e, std::int64_t r, double W, double* acc,
+                                                   double& lo, double& hi) {
+  const double v_end = e.v_a + e.dv;
+  const double top = std::max(double(r), e.v_a), bottom = std::min(double(r + 1), v_end);
+  if (!(bottom > top)) return;
+  auto at = [&](double v) { return clamp_nan_low(v >= v_end ? e.u_b : e.u_a + (v - e.v_a) * e.slope, 0.0, W); };
+  const double xa = at(top), xb = at(bottom);
+  lo = std::min(lo, std::min(xa, xb));
+  hi = std::max(hi, std::max(xa, xb));
+  accumulate_piece(xa, xb, e.exact_slope ? bottom - top : top - bottom, acc);
+}
+
+/// Reads one row's coverages off acc, whose prefix sums are the covered areas, over the
+/// columns [begin, end) = [floor(lo), ceil(hi) + 2) that its pieces reached (right of
+/// them the signed areas sum to zero), zeroing acc there again. Calls f(c, a) for each
+/// column c < width with a >= 1e-12 (less is the rounding residue of areas that cancel;
+/// above 1 - 1e-12 counts as 1). end is clamped to width.
+template <typename F>
+PLANVIEW_ALWAYS_INLINE void resolve_row(double* acc, double lo, double hi, std::int64_t width, std::int64_t& begin,
+                                        std::int64_t& end, F&& f) {
+  begin = floor_nonnegative(lo);
+  const std::int64_t stop = std::min<std::int64_t>(width + 2, ceil_nonnegative_d(hi) + 2);
+  double sum = 0.0;
+  for (std::int64_t c = begin; c < stop; ++c) {
+    sum += acc[c];
+    acc[c] = 0.0;
+    if (c >= width) continue;
+    double a = std::fabs(sum);
+    if (a < 1e-12) continue;
+    if (a > 1.0 - 1e-12) a = 1.0;
+    f(c, a);
+  }
+  end = std::min(stop, width);
+}
+
+/// scratch.accumulator with room for a row of width columns (all zeros).
+inline double* row_accumulator(PolygonScratch& scratch, std::int64_t width) {
+  const std::size_t n = static_cast<std::size_t>(width) + 2;
+  if (scratch.accumulator.size() < n) scratch.accumulator.assign(n, 0.0);
+  return scratch.accumulator.data();
+}
+
+/// Exact coverage of the polygon in scratch.clip_a, given in pixel units (u = (X - x0) / sx,
+/// v = (y1 - Y) / sy; pixel (r, c) is [c, c + 1] x [r, r + 1]), composited into channel.
+template <typename Out>
+void coverage_fill_pixel_units(std::int64_t height, std::int64_t width, double value, Out* channel,
+                               PolygonScratch& scratch, CoverageCombine combine) {
+  const double W = double(width);
+  clip_to_grid(scratch.clip_a, scratch.clip_b, W, double(height));
+  if (scratch.clip_a.size() < 6) return;
+  auto& edges = scratch.edges;
+  edges.clear();
+  append_coverage_edges(scratch.clip_a, height, edges);
   if (edges.empty()) return;
   std::sort(edges.begin(), edges.end(), [](const PolygonEdge& x, const PolygonEdge& y) { return x.first < y.first; });
-  auto& acc = scratch.accumulator;
-  acc.assign(static_cast<std::size_t>(width) + 2, 0.0);
+  double* acc = row_accumulator(scratch, width);
   auto& active = scratch.active;
   active.clear();
   std::size_t next = 0;
@@ -350,56 +451,19 @@ void coverage_fill_pixel_units(std::int64_t height, std::int64_t width, double v
       continue;
     }
     double lo = W, hi = 0.0;
-    for (std::size_t k : active) {
-      const PolygonEdge& e = edges[k];
-      const double v_end = e.v_a + e.dv;
-      const double top = std::max(double(r), e.v_a), bottom = std::min(double(r + 1), v_end);
-      if (!(bottom > top)) continue;
-      auto at = [&](double v) { return clamp_nan_low(v >= v_end ? e.u_b : e.u_a + (v - e.v_a) * e.slope, 0.0, W); };
-      const double xa = at(top), xb = at(bottom);
-      lo = std::min(lo, std::min(xa, xb));
-      hi = std::max(hi, std::max(xa, xb));
-      accumulate_piece(xa, xb, e.exact_slope ? bottom - top : top - bottom, acc.data());
-    }
+    for (std::size_t k : active) accumulate_edge_in_row(edges[k], r, W, acc, lo, hi);
     if (lo > hi) continue;
-    // Right of the last piece the row's signed areas sum to zero: nothing more to write.
-    const std::int64_t c0 = static_cast<std::int64_t>(std::floor(lo));
-    const std::int64_t c1 = std::min<std::int64_t>(width + 2, static_cast<std::int64_t>(std::ceil(hi)) + 2);
     Out* row = channel + r * width;
-    double sum = 0.0;
-    for (std::int64_t c = c0; c < c1; ++c) {
-      sum += acc[static_cast<std::size_t>(c)];
-      acc[static_cast<std::size_t>(c)] = 0.0;
-      if (c >= width) continue;
-      double cov = std::fabs(sum);
-      if (cov < 1e-12) continue;  // the rounding residue of areas that cancel
-      if (cov > 1.0 - 1e-12) cov = 1.0;
-      const Out v = coverage_value<Out>(cov, value);
-      if (row[c] < v) row[c] = v;
-    }
+    std::int64_t begin, end;
+    resolve_row(acc, lo, hi, width, begin, end,
+                [&](std::int64_t c, double a) { composite_coverage(row[c], coverage_scaled<Out>(a, value), combine); });
   }
 }
 
-}  // namespace detail
-
-/// The coverage-mode fill_polygon: every pixel becomes max(pixel, value * a), a the exact
-/// fraction of its area inside the polygon (float and double outputs; uint8 stores
-/// round(255 * value * a); bool is not supported). The polygon is clipped to the grid
-/// (Sutherland-Hodgman) and integrated row by row with a signed-area accumulator (font-rs
-/// style): exact up to rounding, about 1e-12 for vertices within a few grid extents
-/// (residues below 1e-12 count as 0, above 1 - 1e-12 as 1). Same preconditions as
-/// fill_polygon, checked first; allocates only when scratch must grow (and once for
-/// the turned vertices when grid.ego_heading != 0, as fill_polygon).
+/// fill_polygon_coverage after its checks, on a grid with ego_heading 0.
 template <typename T, typename Out>
-void fill_polygon_coverage(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, double value, Out* channel,
-                           PolygonScratch& scratch) {
-  static_assert(!std::is_same<Out, bool>::value, "coverage needs a uint8, float or double output");
-  check_polygon_args(xy_m2, m, grid);
-  if (grid.ego_heading != T(0)) {
-    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
-    fill_polygon_coverage(turned.data(), m, turned.grid, value, channel, scratch);
-    return;
-  }
+void fill_polygon_coverage_unchecked(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, double value, Out* channel,
+                                     PolygonScratch& scratch, CoverageCombine combine) {
   if (m < 3) return;
   const double x0 = double(grid.x0), y1 = double(grid.y1);
   const double sx = (double(grid.x1) - x0) / double(grid.width);
@@ -411,14 +475,47 @@ void fill_polygon_coverage(const T* xy_m2, std::size_t m, const PlanGrid<T>& gri
     a.push_back((y1 - double(xy_m2[2 * i + 1])) / sy);
   }
   scratch.reserve(4 * m + 8);
-  detail::coverage_fill_pixel_units(grid.height, grid.width, value, channel, scratch);
+  coverage_fill_pixel_units(grid.height, grid.width, value, channel, scratch, combine);
+}
+
+/// Throws std::invalid_argument unless combine is one of CoverageCombine's values.
+inline void check_layer_combine(CoverageCombine combine) {
+  if (combine != CoverageCombine::sum && combine != CoverageCombine::max)
+    throw std::invalid_argument("combine: must be CoverageCombine::sum or CoverageCombine::max");
+}
+
+}  // namespace detail
+
+/// The coverage-mode fill_polygon: every pixel becomes max(pixel, value * a) (combine max,
+/// the default) or the saturating sum min(1, pixel + value * a) (combine sum; see
+/// detail::composite_coverage), a the exact fraction of its area inside the polygon
+/// (float and double outputs; uint8 stores round(255 * value * a), and sums as
+/// min(255, pixel + round(255 * value * a)); bool is not supported). The polygon is
+/// clipped to the grid (Sutherland-Hodgman) and integrated row by row with a signed-area
+/// accumulator (font-rs style): exact up to rounding, about 1e-12 for vertices within a
+/// few grid extents (residues below 1e-12 count as 0, above 1 - 1e-12 as 1). Same
+/// preconditions as fill_polygon, checked first; allocates only when scratch must grow
+/// (and once for the turned vertices when grid.ego_heading != 0, as fill_polygon).
+template <typename T, typename Out>
+void fill_polygon_coverage(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, double value, Out* channel,
+                           PolygonScratch& scratch, CoverageCombine combine = CoverageCombine::max) {
+  static_assert(!std::is_same<Out, bool>::value, "coverage needs a uint8, float or double output");
+  check_polygon_args(xy_m2, m, grid);
+  detail::check_layer_combine(combine);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
+    detail::fill_polygon_coverage_unchecked(turned.data(), m, turned.grid, value, channel, scratch, combine);
+    return;
+  }
+  detail::fill_polygon_coverage_unchecked(xy_m2, m, grid, value, channel, scratch, combine);
 }
 
 /// fill_polygon_coverage with a scratch buffer allocated for this call.
 template <typename T, typename Out>
-void fill_polygon_coverage(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, double value, Out* channel) {
+void fill_polygon_coverage(const T* xy_m2, std::size_t m, const PlanGrid<T>& grid, double value, Out* channel,
+                           CoverageCombine combine = CoverageCombine::max) {
   PolygonScratch scratch;
-  fill_polygon_coverage(xy_m2, m, grid, value, channel, scratch);
+  fill_polygon_coverage(xy_m2, m, grid, value, channel, scratch, combine);
 }
 
 }  // namespace planview

@@ -17,12 +17,18 @@
 // max, out = max(out, value); with per-vertex values segment i gets
 // max(values[i], values[i + 1]), which for values increasing along the line (the
 // ego history, oldest first) is the value of its newer endpoint. No heap allocation.
+//
+// In coverage mode each rectangle's exact coverage comes from the boxes' coverage
+// integrator (coverage_box.hpp); a sweep over the rows keeps, per pixel, the largest
+// over the polyline's segments (a joint counts once) and composites that into the
+// channel once, by max or by the saturating sum, so that different polylines add.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -31,6 +37,7 @@
 #include "planview/detail/config.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/box_spans.hpp"
+#include "planview/raster/coverage_box.hpp"
 #include "planview/raster/polygon.hpp"
 
 PLANVIEW_FP_EXACT_BEGIN
@@ -142,64 +149,143 @@ void draw_polyline(const T* xy_m2, const Out* values, std::size_t m, T thickness
   detail::draw_polyline_unchecked(xy_m2, m, thickness, detail::GridSetup<T>(grid), values, Out(0), channel, grid.width);
 }
 
-/// The coverage-mode draw_polyline: each segment's square-capped rectangle (as in
-/// draw_polyline) is integrated exactly (fill_polygon_coverage), and every pixel becomes
-/// max(pixel, value_i * a_i) over the segments i, a_i the fraction of the pixel inside
-/// rectangle i. Where two segments overlap (at joints) this is the larger of their
-/// coverages, not the coverage of their union, so a pixel on a joint's edge may read a
-/// little low. values: one per vertex (segment i gets max(values[i], values[i + 1])) or
-/// null for the constant value. Out: uint8_t (round(255 * value * a)), float or double.
-/// Same preconditions as draw_polyline, checked first; allocates only when scratch grows
-/// (and once for the turned vertices when grid.ego_heading != 0, as draw_polyline).
-template <typename T, typename Out>
-void draw_polyline_coverage(const T* xy_m2, const double* values, std::size_t m, T thickness, const PlanGrid<T>& grid,
-                            double value, Out* channel, PolygonScratch& scratch) {
-  static_assert(!std::is_same<Out, bool>::value, "coverage needs a uint8, float or double output");
-  check_polyline_args(xy_m2, m, thickness, grid);
-  if (grid.ego_heading != T(0)) {
-    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
-    draw_polyline_coverage(turned.data(), values, m, thickness, turned.grid, value, channel, scratch);
-    return;
+namespace detail {
+
+/// The op of draw_coverage_rows that keeps, per pixel of one row, the largest
+/// coverage_scaled(a, value) of the rectangles drawn into it.
+template <typename Out>
+struct KeepLargestCoverage {
+  double value;
+  PLANVIEW_ALWAYS_INLINE void operator()(double& best, double a) const {
+    const double x = coverage_scaled<Out>(a, value);
+    if (best < x) best = x;
   }
-  if (m == 0) return;
-  const double x0 = double(grid.x0), y1 = double(grid.y1);
-  const double sx = (double(grid.x1) - x0) / double(grid.width);
-  const double sy = (y1 - double(grid.y0)) / double(grid.height);
-  const double h = double(thickness) / 2;
-  scratch.reserve(32);
-  auto draw = [&](const double(&corners)[8], double v) {
-    auto& a = scratch.clip_a;
-    a.clear();
-    for (int k = 0; k < 4; ++k) {
-      a.push_back((corners[2 * k] - x0) / sx);
-      a.push_back((y1 - corners[2 * k + 1]) / sy);
+  PLANVIEW_ALWAYS_INLINE void fill(double* best, std::int64_t n, double a) const {
+    for (std::int64_t i = 0; i < n; ++i) (*this)(best[i], a);
+  }
+};
+
+/// Adds the rectangle centred on (x, y), half sizes hw (across) and hl (along its
+/// heading (-sn, cs)), to the shapes of a coverage sweep with the given value, unless it
+/// misses the grid.
+inline void add_coverage_rectangle(double x, double y, double hw, double hl, double sn, double cs, double value,
+                                   const CoverageGrid& g, PolygonScratch& scratch) {
+  CoverageFrame f;
+  if (!coverage_circle_meets(x, y, hw + hl, g) || !coverage_frame_oriented(x, y, hw, hl, sn, cs, g, f)) return;
+  CoverageShape shape{CoverageQuad{}, value};
+  coverage_corners(f, g, shape.quad);
+  if (!shape.quad.empty()) scratch.shapes.push_back(shape);
+}
+
+/// Draws scratch.shapes as one: row by row, each pixel takes b, the largest
+/// coverage_scaled(a_i, value_i) over the rectangles (a_i its area fraction inside
+/// rectangle i, exact: draw_coverage_rows), and b is composited once into channel by
+/// combine. Only the columns the rectangles reach in each row are visited. Leaves
+/// scratch.row_best at -inf.
+template <typename Out>
+void sweep_coverage_shapes(const CoverageGrid& g, Out* channel, PolygonScratch& scratch, CoverageCombine combine) {
+  auto& shapes = scratch.shapes;
+  if (shapes.empty()) return;
+  std::sort(shapes.begin(), shapes.end(),
+            [](const CoverageShape& x, const CoverageShape& y) { return x.quad.row_begin < y.quad.row_begin; });
+  const std::int64_t width = g.width, height = g.height;
+  const double unset = -std::numeric_limits<double>::infinity();
+  if (scratch.row_best.size() < static_cast<std::size_t>(width)) scratch.row_best.assign(std::size_t(width), unset);
+  double* best = scratch.row_best.data();
+  auto& active = scratch.active;
+  active.clear();
+  if (active.capacity() < shapes.size()) active.reserve(shapes.size());
+  std::size_t next = 0;
+  CoverageRowExtents extents;
+  for (std::int64_t r = shapes.front().quad.row_begin; r < height; ++r) {
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < active.size(); ++k)
+      if (shapes[active[k]].quad.row_end > r) active[kept++] = active[k];
+    active.resize(kept);
+    while (next < shapes.size() && shapes[next].quad.row_begin <= r) {
+      if (shapes[next].quad.row_end > r) active.push_back(next);
+      ++next;
     }
-    detail::coverage_fill_pixel_units(grid.height, grid.width, v, channel, scratch);
-  };
+    if (active.empty()) {
+      if (next == shapes.size()) break;
+      r = shapes[next].quad.row_begin - 1;
+      continue;
+    }
+    extents.clear();
+    for (std::size_t k : active)  // stride 0: every row of the quad lands in the one row buffer
+      draw_coverage_rows(shapes[k].quad, r, r + 1, 0, width, best, 0, r, 0, KeepLargestCoverage<Out>{shapes[k].value},
+                         &extents);
+    Out* row = channel + r * width;
+    for (int i = 0; i < extents.n; ++i)
+      for (std::int64_t c = extents.lo[i]; c < extents.hi[i]; ++c) {
+        if (best[c] == unset) continue;  // a gap, or already stored from an overlapping interval
+        composite_coverage(row[c], best[c], combine);
+        best[c] = unset;
+      }
+  }
+}
+
+/// The length of (dx, dy): sqrt of the squares, or hypot where they overflow or underflow.
+inline double segment_length(double dx, double dy) {
+  const double len = std::sqrt(dx * dx + dy * dy);
+  return len > 1e-150 && len < 1e150 ? len : std::hypot(dx, dy);
+}
+
+/// draw_polyline_coverage after its checks, on a grid with ego_heading 0.
+template <typename T, typename Out>
+void draw_polyline_coverage_unchecked(const T* xy_m2, const double* values, std::size_t m, T thickness,
+                                      const CoverageGrid& g, double value, Out* channel, PolygonScratch& scratch,
+                                      CoverageCombine combine) {
+  if (m == 0) return;
+  scratch.shapes.clear();
+  const double hw = double(thickness) / 2;
   bool any = false;
   for (std::size_t i = 0; i + 1 < m; ++i) {
     const double ax = double(xy_m2[2 * i]), ay = double(xy_m2[2 * i + 1]);
-    const double bx = double(xy_m2[2 * i + 2]), by = double(xy_m2[2 * i + 3]);
-    const double len = std::hypot(bx - ax, by - ay);
-    if (len == 0) continue;
+    const double dx = double(xy_m2[2 * i + 2]) - ax, dy = double(xy_m2[2 * i + 3]) - ay;
+    if (dx == 0 && dy == 0) continue;
     any = true;
-    const double dx = (bx - ax) / len * h, dy = (by - ay) / len * h;  // along, length h
-    // corners: a - d - n, b + d - n, b + d + n, a - d + n with n = (-dy, dx)
-    const double corners[8] = {ax - dx + dy, ay - dy - dx, bx + dx + dy, by + dy - dx,
-                               bx + dx - dy, by + dy + dx, ax - dx - dy, ay - dy + dx};
-    draw(corners, values ? std::max(values[i], values[i + 1]) * value : value);
+    const double len = segment_length(dx, dy);
+    // The box heading along the segment: R(yaw) (0, 1) = (-sin, cos) = (dx, dy) / len.
+    add_coverage_rectangle(ax + dx / 2, ay + dy / 2, hw, len / 2 + hw, -dx / len, dy / len,
+                           values ? std::max(values[i], values[i + 1]) * value : value, g, scratch);
   }
-  if (!any) {
-    const double ax = double(xy_m2[0]), ay = double(xy_m2[1]);
-    double v = value;
-    if (values) {
-      double best = values[0];
-      for (std::size_t i = 1; i < m; ++i) best = std::max(best, values[i]);
-      v = best * value;
-    }
-    const double corners[8] = {ax - h, ay - h, ax + h, ay - h, ax + h, ay + h, ax - h, ay + h};
-    draw(corners, v);
+  if (!any) {  // a single point: one axis-aligned square
+    const double v = values ? *std::max_element(values, values + m) * value : value;
+    add_coverage_rectangle(double(xy_m2[0]), double(xy_m2[1]), hw, hw, 0.0, 1.0, v, g, scratch);
   }
+  sweep_coverage_shapes(g, channel, scratch, combine);
+}
+
+}  // namespace detail
+
+/// The coverage-mode draw_polyline: each segment's square-capped rectangle (as in
+/// draw_polyline) is integrated exactly (as fill_polygon_coverage), each pixel takes
+/// b = max over the segments i of value_i * a_i, a_i the fraction of the pixel inside
+/// rectangle i, and b is composited into the pixel once: max(pixel, b) (combine max, the
+/// default) or the saturating sum min(1, pixel + b) (combine sum). Where segments overlap
+/// (at joints) b is the larger of their coverages, not the coverage of their union, so a
+/// pixel on a joint's edge may read a little low, never double. values: one per vertex
+/// (segment i gets max(values[i], values[i + 1])) or null for the constant value. Out:
+/// uint8_t (round(255 * b), summed as min(255, pixel + round(255 * b))), float or double.
+/// Same preconditions as draw_polyline, checked first; allocates only when scratch grows
+/// (and once for the turned vertices when grid.ego_heading != 0, as draw_polyline).
+/// Time: proportional to the rows times the columns each row's segments reach.
+template <typename T, typename Out>
+void draw_polyline_coverage(const T* xy_m2, const double* values, std::size_t m, T thickness, const PlanGrid<T>& grid,
+                            double value, Out* channel, PolygonScratch& scratch,
+                            CoverageCombine combine = CoverageCombine::max) {
+  static_assert(!std::is_same<Out, bool>::value, "coverage needs a uint8, float or double output");
+  check_polyline_args(xy_m2, m, thickness, grid);
+  detail::check_layer_combine(combine);
+  if (grid.ego_heading != T(0)) {
+    const detail::TurnedPoints<T> turned(xy_m2, m, grid);
+    detail::draw_polyline_coverage_unchecked(turned.data(), values, m, thickness, detail::CoverageGrid(turned.grid),
+                                             value, channel, scratch, combine);
+    return;
+  }
+  detail::draw_polyline_coverage_unchecked(xy_m2, values, m, thickness, detail::CoverageGrid(grid), value, channel,
+                                           scratch, combine);
 }
 
 /// The fading values of an ego history of n poses, oldest first: value i is
