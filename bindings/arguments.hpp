@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
 #include <initializer_list>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include "common.hpp"
 #include "planview/grid.hpp"
+#include "planview/views.hpp"
 
 namespace planview::bindings {
 
@@ -135,6 +137,41 @@ inline std::int64_t int_arg(py::handle h, const char* name) {
   const long long v = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
   if (overflow) throw py::value_error(std::string(name) + ": out of range");
   return v;
+}
+
+/// A real number (Python or numpy scalar, 0-d array), not None, bool or str.
+inline double real_arg(py::handle obj, const char* name) {
+  if (obj.is_none() || PyBool_Check(obj.ptr()) || PyUnicode_Check(obj.ptr()) || PyBytes_Check(obj.ptr()))
+    throw py::type_error(std::string(name) + ": expected a number");
+  if (PyFloat_Check(obj.ptr())) return PyFloat_AS_DOUBLE(obj.ptr());
+  PyObject* f = PyNumber_Float(obj.ptr());
+  if (!f) {
+    PyErr_Clear();
+    throw py::type_error(std::string(name) + ": expected a number");
+  }
+  const double v = PyFloat_AsDouble(f);
+  Py_DECREF(f);
+  return v;
+}
+
+/// The ego_pose argument: absent or None (false), or the pose (x, y, psi) as a tuple,
+/// list or array of three real numbers, all finite (true, with `pose` set).
+inline bool ego_pose_arg(py::handle obj, EgoPose<double>& pose) {
+  if (!obj || obj.is_none()) return false;
+  double v[3];
+  if (PyTuple_Check(obj.ptr()) && PyTuple_GET_SIZE(obj.ptr()) == 3) {  // the common case: no numpy array
+    for (Py_ssize_t i = 0; i < 3; ++i) v[i] = real_arg(PyTuple_GET_ITEM(obj.ptr(), i), "ego_pose");
+  } else {
+    if (PyUnicode_Check(obj.ptr()) || PyBytes_Check(obj.ptr()))
+      throw py::type_error("ego_pose: expected (x, y, psi), three numbers");
+    const py::array_t<double, py::array::c_style> a = as_float64(obj, "ego_pose");
+    if (a.ndim() != 1 || a.size() != 3) throw py::value_error("ego_pose: expected (x, y, psi), shape (3,)");
+    for (int i = 0; i < 3; ++i) v[i] = a.data()[i];
+  }
+  if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+    throw py::value_error("ego_pose: is not finite");
+  pose = EgoPose<double>{v[0], v[1], v[2]};
+  return true;
 }
 
 }  // namespace planview::bindings

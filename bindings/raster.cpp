@@ -13,6 +13,7 @@
 #include "planview/raster/dispatch.hpp"
 #include "planview/raster/render.hpp"
 #include "planview/raster/values.hpp"
+#include "planview/views.hpp"
 
 namespace planview::bindings {
 
@@ -105,7 +106,7 @@ Combine combine_arg(PyObject* obj) {
 /// None) the per-box values of binary mode.
 py::object render_impl(py::handle boxes, py::handle classes, const GridD& grid, std::int64_t num_classes_,
                        py::object dtype, py::object out, bool coverage = false, Combine combine_ = Combine::unset,
-                       py::handle values = py::handle()) {
+                       py::handle values = py::handle(), const EgoPose<double>* pose = nullptr) {
   const int num_classes = checked_num_classes(num_classes_);
   ArrayD b = convert_boxes(boxes);
   const std::size_t n = static_cast<std::size_t>(b.shape(0));
@@ -139,13 +140,24 @@ py::object render_impl(py::handle boxes, py::handle classes, const GridD& grid, 
   with_types(type, ids, data, [&](auto* cls, auto* dst) {
     // render_boxes and render_coverage check the values (NaN, sizes, ids) before they write anything.
     py::gil_scoped_release release;
-    if (with_values) {
-      render_box_values(b.data(), cls, vals_data, n, grid, num_classes, dst, value_combine);
-    } else if (!coverage) {
-      render_boxes(b.data(), cls, n, grid, num_classes, dst);
-    } else if constexpr (!std::is_same<std::remove_pointer_t<decltype(dst)>, bool>::value) {
-      render_coverage(b.data(), cls, n, grid, num_classes, dst, combine);
-    }
+    auto draw = [&](const double* boxes_n5, const GridD& g) {
+      if (with_values) {
+        render_box_values(boxes_n5, cls, vals_data, n, g, num_classes, dst, value_combine);
+      } else if (!coverage) {
+        render_boxes(boxes_n5, cls, n, g, num_classes, dst);
+      } else if constexpr (!std::is_same<std::remove_pointer_t<decltype(dst)>, bool>::value) {
+        render_coverage(boxes_n5, cls, n, g, num_classes, dst, combine);
+      }
+    };
+    if (!pose) return draw(b.data(), grid);
+    // World-frame boxes: checked as given (so that messages name the rows as given), then moved
+    // into the grid's frame in one motion and drawn with heading 0.
+    check_render_args(b.data(), cls, n, grid, num_classes);
+    std::vector<double> moved(5 * n);
+    world_boxes_to_grid(b.data(), n, *pose, grid, moved.data());
+    GridD drawn = grid;
+    drawn.ego_heading = 0.0;
+    draw(moved.data(), drawn);
   });
   return std::move(result);
 }
@@ -250,13 +262,15 @@ PyObject* guarded(F&& f) {
 PyObject* render_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
   return guarded([&] {
     static const char* const names[] = {"boxes", "classes", "grid",    "num_classes", "dtype",
-                                        "out",   "mode",    "combine", "values"};
-    PyObject* a[9];
-    parse_arguments("render", names, 4, 9, args, nargs, kwnames, a);
+                                        "out",   "mode",    "combine", "values",      "ego_pose"};
+    PyObject* a[10];
+    parse_arguments("render", names, 4, 10, args, nargs, kwnames, a);
     // Absent options cost nothing: the binary path stays as fast as before.
     const bool coverage = a[6] && choice_arg(a[6], "mode", "binary", "coverage") == 1;
+    EgoPose<double> pose;
+    const bool posed = ego_pose_arg(a[9], pose);
     return render_impl(a[0], a[1], grid_arg(a[2]), int_arg(a[3], "num_classes"), optional_arg(a[4]), optional_arg(a[5]),
-                       coverage, combine_arg(a[7]), a[8] ? py::handle(a[8]) : py::handle());
+                       coverage, combine_arg(a[7]), a[8] ? py::handle(a[8]) : py::handle(), posed ? &pose : nullptr);
   });
 }
 
@@ -276,7 +290,8 @@ PyObject* render_batch_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nar
 PyMethodDef fast_methods[] = {
     {"render", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_fastcall)),
      METH_FASTCALL | METH_KEYWORDS,
-     "render(boxes, classes, grid, num_classes, dtype=None, out=None, mode='binary', combine=None, values=None)"
+     "render(boxes, classes, grid, num_classes, dtype=None, out=None, mode='binary', combine=None, values=None,"
+     " ego_pose=None)"
      "\n--\n\n"
      "Render plan-view boxes into a (num_classes, H, W) array, one channel per class.\n\n"
      "boxes: (N, 5) of (x, y, yaw, length, width) in metres and radians, finite, length and width > 0.\n"
@@ -293,9 +308,12 @@ PyMethodDef fast_methods[] = {
      "values: optional (N,) per-box values (binary mode): box i writes values[i] instead of 1 on the\n"
      "same pixels, composited by combine='max' (the default; the background is 0, so values <= 0 never\n"
      "show) or 'overwrite' (the last box in input order wins). Values must fit the output dtype:\n"
-     "integers in [0, 255] for uint8, 0 or 1 for bool, finite for float32 and float64.\n\n"
-     "The GIL is released while rendering. Bad input raises ValueError or TypeError naming the\n"
-     "argument before anything is written."},
+     "integers in [0, 255] for uint8, 0 or 1 for bool, finite for float32 and float64.\n"
+     "ego_pose: None (boxes in the ego frame), or (x, y, psi), the ego's pose in the world frame of\n"
+     "the boxes: they are taken to the ego frame in C++ (as world_to_ego: centre R(-psi) (c - (x, y)),\n"
+     "yaw - psi) and turned by grid.ego_heading, in one rigid motion, in every mode.\n\n"
+     "render zeroes the output (out included) before drawing. The GIL is released while rendering.\n"
+     "Bad input raises ValueError or TypeError naming the argument before anything is written."},
     {"render_batch", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_batch_fastcall)),
      METH_FASTCALL | METH_KEYWORDS,
      "render_batch(boxes, classes, frame_index, batch_size, grid, num_classes, dtype=None, out=None, threads=0,"

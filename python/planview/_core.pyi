@@ -32,6 +32,10 @@ _Float64DType: TypeAlias = type[np.float64] | np.dtype[np.float64] | Literal["fl
 # render()'s mode and combine keywords.
 _Mode: TypeAlias = Literal["binary", "coverage"]
 _Combine: TypeAlias = Literal["sum", "max", "overwrite"]
+# The layers' combine keyword (coverage mode).
+_LayerCombine: TypeAlias = Literal["sum", "max"]
+# An ego pose (x, y, psi) in a world frame: a tuple, list or (3,) array of numbers.
+_Pose: TypeAlias = tuple[_Float, _Float, _Float] | _Array
 
 class _pybind11_type(type):
     """The metaclass of pybind11 classes (pybind11_builtins.pybind11_type at runtime)."""
@@ -238,6 +242,7 @@ def render(
     mode: _Mode = "binary",
     combine: _Combine | None = None,
     values: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[_OutT]:
     """Render plan-view boxes into a (num_classes, H, W) array, one channel per class.
 
@@ -257,9 +262,12 @@ def render(
     same pixels, composited by combine='max' (the default; the background is 0, so values <= 0 never
     show) or 'overwrite' (the last box in input order wins). Values must fit the output dtype:
     integers in [0, 255] for uint8, 0 or 1 for bool, finite for float32 and float64.
+    ego_pose: None (boxes in the ego frame), or (x, y, psi), the ego's pose in the world frame of
+    the boxes: they are taken to the ego frame in C++ (as world_to_ego: centre R(-psi) (c - (x, y)),
+    yaw - psi) and turned by grid.ego_heading, in one rigid motion, in every mode.
 
-    The GIL is released while rendering. Bad input raises ValueError or TypeError naming the
-    argument before anything is written."""
+    render zeroes the output (out included) before drawing. The GIL is released while rendering.
+    Bad input raises ValueError or TypeError naming the argument before anything is written."""
 
 @overload
 def render(
@@ -272,6 +280,7 @@ def render(
     mode: _Mode = "binary",
     combine: _Combine | None = None,
     values: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[_OutT]: ...
 @overload
 def render(
@@ -284,6 +293,7 @@ def render(
     mode: Literal["binary"] = "binary",
     combine: _Combine | None = None,
     values: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[np.uint8]: ...
 @overload
 def render(
@@ -297,6 +307,7 @@ def render(
     mode: Literal["coverage"],
     combine: _Combine | None = None,
     values: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[np.float32]: ...
 @overload
 def render(
@@ -309,6 +320,7 @@ def render(
     mode: _Mode = "binary",
     combine: _Combine | None = None,
     values: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[np.uint8]: ...
 @overload
 def render(
@@ -321,6 +333,7 @@ def render(
     mode: Literal["binary"] = "binary",
     combine: _Combine | None = None,
     values: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[np.bool_]: ...
 @overload
 def render(  # type: ignore[overload-overlap]  # np.float32 and np.float64 are not @final
@@ -333,6 +346,7 @@ def render(  # type: ignore[overload-overlap]  # np.float32 and np.float64 are n
     mode: _Mode = "binary",
     combine: _Combine | None = None,
     values: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[np.float32]: ...
 @overload
 def render(
@@ -345,6 +359,7 @@ def render(
     mode: _Mode = "binary",
     combine: _Combine | None = None,
     values: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[np.float64]: ...
 @overload
 def render(
@@ -357,6 +372,7 @@ def render(
     mode: _Mode = "binary",
     combine: _Combine | None = None,
     values: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[Any]: ...
 @overload
 def render_batch(
@@ -468,26 +484,39 @@ def render_polygons(
     out: npt.NDArray[Any] | None = None,
     dtype: npt.DTypeLike | None = None,
     mode: _Mode = "binary",
+    combine: _LayerCombine = "sum",
+    offsets: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[Any]:
     """Fill simple polygons (map layers: road areas, crosswalks) into a (num_classes, H, W) array.
 
-    polygons: a list of K (M_i, 2) arrays of plan (X, Y) vertices in metres, convex or concave,
-    either orientation, implicitly closed (repeating the first vertex is harmless), finite.
-    channels: (K,) integer channel ids in [0, num_classes). grid: a PlanGrid.
+    polygons: a list of P (M_i, 2) arrays of plan (X, Y) vertices in metres; or, with offsets, one
+    flat (M, 2) array of all vertices (no per-polygon Python objects), polygon i being rows
+    offsets[i] .. offsets[i + 1] - 1. Convex or concave, either orientation, implicitly closed
+    (repeating the first vertex is harmless), finite.
+    offsets: None, or a (P + 1,) integer array: offsets[0] == 0, non-decreasing, offsets[-1] == M.
+    channels: (P,) integer channel ids in [0, num_classes), or one integer for every polygon.
+    grid: a PlanGrid.
     value: the number drawn (default 1); uint8 stores round(value), which must lie in [0, 255],
     bool stores value != 0. dtype: uint8 (the default in binary mode), bool, float32 (the
     default in coverage mode) or float64.
     out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype. It is
     drawn into, NOT zeroed, so layers compose with render()'s output; it is returned. Without
     out a zeroed array is created.
+    ego_pose: None (vertices in the ego frame), or (x, y, psi), the ego's pose in the world frame
+    of the vertices: they are taken to the ego frame, p -> R(-psi) (p - (x, y)) (as
+    world_points_to_ego), and turned by grid.ego_heading, in one rigid motion in C++.
 
     A pixel is drawn when its centre lies inside the polygon; a centre exactly on an edge follows
     the top-left rule (left and top edges in, right and bottom edges out), as for boxes.
     Polygons with fewer than 3 vertices or no area draw nothing. Pixels are composited by max:
-    pixel = max(pixel, value).
-    mode='coverage': pixel = max(pixel, value * a), a the exact fraction of the pixel's area inside
-    the polygon (float32, float64; uint8 stores round(255 * value * a), value in [0, 1]; bool is
-    rejected).
+    pixel = max(pixel, value), whatever combine says (it is still checked).
+    mode='coverage': a the exact fraction of the pixel's area inside the polygon (float32,
+    float64; uint8 stores round(255 * value * a), value in [0, 1]; bool is rejected), composited
+    by combine='sum' (the default): pixel = min(1, pixel + value * a) (uint8:
+    min(255, pixel + round(255 * value * a))), exact for polygons that tile without overlapping,
+    so polygons sharing an edge inside a pixel give the union's coverage there; it never lowers a
+    pixel (one already above 1 keeps its value). combine='max': pixel = max(pixel, value * a).
 
     The GIL is released while drawing. Bad input raises ValueError or
     TypeError naming the argument before anything is written."""
@@ -502,28 +531,39 @@ def render_polylines(
     out: npt.NDArray[Any] | None = None,
     dtype: npt.DTypeLike | None = None,
     mode: _Mode = "binary",
+    combine: _LayerCombine = "sum",
+    offsets: _Array | None = None,
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[Any]:
     """Draw polylines of a given thickness (map layers: lane lines) into a (num_classes, H, W) array.
 
-    polylines: a list of K (M_i, 2) arrays of plan (X, Y) vertices in metres, finite.
-    channels: (K,) integer channel ids in [0, num_classes). grid: a PlanGrid.
-    thickness: the line width in metres, > 0: one number, or (K,) one per polyline.
-    values: None (every polyline drawn with 1) or a list of K (M_i,) arrays, one value per vertex:
-    segment j of polyline i gets max(values[i][j], values[i][j + 1]). uint8 stores round(value),
-    which must lie in [0, 255]; bool stores value != 0.
+    polylines: a list of P (M_i, 2) arrays of plan (X, Y) vertices in metres, finite; or, with
+    offsets, one flat (M, 2) array of all vertices, polyline i being rows offsets[i] ..
+    offsets[i + 1] - 1 (offsets as for render_polygons).
+    channels: (P,) integer channel ids in [0, num_classes), or one integer for every polyline.
+    grid: a PlanGrid.
+    thickness: the line width in metres, > 0: one number, or (P,) one per polyline.
+    values: None (every polyline drawn with 1), a list of P (M_i,) arrays, or with offsets one flat
+    (M,) array: one value per vertex, segment j of polyline i getting the larger of its two
+    vertices' values. uint8 stores round(value), which must lie in [0, 255] ([0, 1] in coverage
+    mode); bool stores value != 0.
     dtype: uint8 (the default without values in binary mode), bool, float32 (the default with
-    values or in coverage mode) or float64. out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype.
-    It is drawn into, NOT zeroed, so layers compose with render()'s output; it is returned.
-    Without out a zeroed array is created.
+    values or in coverage mode) or float64. out: optional C-contiguous writable (num_classes, H, W)
+    array of a supported dtype. It is drawn into, NOT zeroed, so layers compose with render()'s
+    output; it is returned. Without out a zeroed array is created.
+    ego_pose: None, or the ego's world pose (x, y, psi), as for render_polygons.
 
     A polyline is the union of its segments' rectangles with square caps: segment (p, q) is the
     box of width thickness around the segment extended by thickness / 2 beyond p and q, which
     closes every joint. A pixel is drawn when its centre lies in one (top-left rule on edges).
     Zero-length segments are skipped; a polyline of a single point (or all points equal) draws
-    an axis-aligned square of side thickness. Pixels are composited by max.
-    mode='coverage': pixel = max over segments of value * a, a the exact fraction of the pixel's
-    area inside that segment's rectangle (at a joint, the larger of two overlapping coverages,
-    not their union's); dtypes as for render_polygons.
+    an axis-aligned square of side thickness. Pixels are composited by max, whatever combine says.
+    mode='coverage': within one polyline a pixel takes b, the largest of value * a over its
+    segments (a the exact fraction of the pixel's area inside that segment's rectangle: at a
+    joint the larger of two overlapping coverages, never their sum), and b is composited by
+    combine='sum' (the default): pixel = min(1, pixel + b) (uint8: min(255, pixel + round(255 b))),
+    so different polylines add, saturating; or combine='max': pixel = max(pixel, b). dtypes as
+    for render_polygons.
 
     The GIL is released while drawing. Bad input raises ValueError or TypeError naming the
     argument before anything is written."""
@@ -537,13 +577,15 @@ def render_history(
     fade: bool | np.bool_ = True,
     out: npt.NDArray[Any] | None = None,
     mode: _Mode = "binary",
+    ego_pose: _Pose | None = None,
 ) -> npt.NDArray[Any]:
     """Draw the ego's history, past poses as a polyline, into channel `channel` of a
     (num_classes, H, W) array.
 
-    poses: (T, 2) of plan (X, Y) or (T, 3) of (X, Y, yaw) in the ego frame (yaw is ignored; turned
-    by grid.ego_heading), oldest first, newest last, finite. grid: a PlanGrid. channel: in [0, num_classes).
-    thickness: the line width in metres, > 0.
+    poses: (T, 2) of plan (X, Y) or (T, 3) of (X, Y, yaw) (yaw is ignored), in the ego frame, or
+    in the world frame when ego_pose (x, y, psi) is given (taken to the ego frame in C++, as for
+    render_polygons); turned by grid.ego_heading; oldest first, newest last, finite. grid: a
+    PlanGrid. channel: in [0, num_classes). thickness: the line width in metres, > 0.
     fade=True: pose i of T gets the value (i + 1) / T, 1 at the newest decreasing linearly to
     1 / T at the oldest, and segment i (poses i, i + 1) the value of its newer pose, (i + 2) / T;
     a single pose draws a square with value 1. fade=False draws every segment with 1.
@@ -552,9 +594,9 @@ def render_history(
     it is returned. Without out a zeroed float32 array is created.
 
     The line is drawn as render_polylines draws one: square caps, centre rule, top-left rule;
-    mode='coverage' as there (uint8 then stores round(255 * value * coverage), fading included).
-    The GIL is released while drawing. Bad input raises ValueError or TypeError naming the
-    argument before anything is written."""
+    mode='coverage' as there, composited by max (uint8 then stores round(255 * value * coverage),
+    fading included). The GIL is released while drawing. Bad input raises ValueError or
+    TypeError naming the argument before anything is written."""
 
 def render_soft(
     boxes: _Array,
