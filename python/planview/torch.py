@@ -26,6 +26,7 @@ import torch
 from torch.utils.data import DataLoader, default_collate, default_convert, get_worker_info
 
 from . import _core
+from ._core import PlanGrid
 from .spec import PlanView
 
 __all__ = [
@@ -231,39 +232,77 @@ class _UnindexedSamples(torch.utils.data.IterableDataset):  # type: ignore[type-
 
 class _SampleBatch:
     """What a worker sends for one batch: the dataset indices, the samples (their tensor-valued keys
-    taken out) and those keys collated (default_collate stacks tensors straight into shared memory
-    in a worker: one segment per key instead of one per sample)."""
+    taken out), the keys in order, those tensor-valued keys collated (default_collate stacks tensors
+    straight into shared memory in a worker: one segment per key instead of one per sample) and,
+    where the workers prepare the boxes, the batch's draw list for pv.render_batch: (boxes, channels,
+    frame_index) concatenated over the samples, else None."""
 
-    __slots__ = ("indices", "samples", "keys", "collated")
+    __slots__ = ("indices", "samples", "keys", "collated", "prepared")
 
-    def __init__(self, indices: list[Any], samples: list[Any], keys: list[Any], collated: dict[Any, Any]):
+    def __init__(
+        self,
+        indices: list[Any],
+        samples: list[Any],
+        keys: list[Any],
+        collated: dict[Any, Any],
+        prepared: tuple[np.ndarray, np.ndarray, np.ndarray] | None,
+    ) -> None:
         self.indices = indices
         self.samples = samples
         self.keys = keys
         self.collated = collated
+        self.prepared = prepared
 
     def __getstate__(self) -> tuple[Any, ...]:
-        return (self.indices, self.samples, self.keys, self.collated)
+        return (self.indices, self.samples, self.keys, self.collated, self.prepared)
 
     def __setstate__(self, state: tuple[Any, ...]) -> None:
-        self.indices, self.samples, self.keys, self.collated = state
+        self.indices, self.samples, self.keys, self.collated, self.prepared = state
 
 
-def _gather_samples(pairs: list[tuple[Any, Any]]) -> _SampleBatch:
-    """The loader's collate_fn, run in the workers: no pixels, only the samples."""
-    indices = [p[0] for p in pairs]
-    samples = [p[1] for p in pairs]
-    keys: list[Any] = []
-    collated: dict[Any, Any] = {}
-    if samples and all(isinstance(s, Mapping) for s in samples):
-        keys = list(samples[0].keys())
-        if all(s.keys() == samples[0].keys() for s in samples):
-            for key in keys:
-                if key != PLAN_VIEW_KEY and all(isinstance(s[key], torch.Tensor) for s in samples):
-                    collated[key] = _collate_or_list([s[key] for s in samples])
-            if collated:
-                samples = [{k: v for k, v in s.items() if k not in collated} for s in samples]
-    return _SampleBatch(indices, samples, keys, collated)
+def _prepares_in_workers(spec: PlanView) -> bool:
+    """Whether spec.render_batch draws its batches with one pv.render_batch call of the boxes that
+    spec.prepare gives (binary mode, no layers), so that the workers can prepare them."""
+    return spec.mode == "binary" and not spec.layers
+
+
+class _GatherSamples:
+    """The loader's collate_fn, run in the workers: gathers the samples, and with a spec (one for
+    which :func:`_prepares_in_workers` holds) turns their boxes into the batch's draw list, the
+    per-sample Python work of rendering, so that the main process only runs the C++ renderer."""
+
+    def __init__(self, spec: PlanView | None) -> None:
+        self.spec = spec
+
+    def __call__(self, pairs: list[tuple[Any, Any]]) -> _SampleBatch:
+        indices = [p[0] for p in pairs]
+        samples = [p[1] for p in pairs]
+        keys: list[Any] = []
+        collated: dict[Any, Any] = {}
+        prepared = None
+        if samples and all(isinstance(s, Mapping) for s in samples):
+            keys = list(samples[0].keys())
+            if all(s.keys() == samples[0].keys() for s in samples):
+                prepared = self._prepare(samples)
+                for key in keys:
+                    if key != PLAN_VIEW_KEY and all(isinstance(s[key], torch.Tensor) for s in samples):
+                        collated[key] = _collate_or_list([s[key] for s in samples])
+                if collated:
+                    samples = [{k: v for k, v in s.items() if k not in collated} for s in samples]
+        return _SampleBatch(indices, samples, keys, collated, prepared)
+
+    def _prepare(self, samples: list[Mapping[str, Any]]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        spec = self.spec
+        if spec is None or any(s.get("values") is not None for s in samples):
+            return None  # per-box values: spec.render_batch draws frame by frame
+        try:
+            parts = [spec.prepare({k: _as_numpy(v) for k, v in s.items()}) for s in samples]
+        except (TypeError, ValueError):
+            return None  # rendered in the main process, whose error names the sample
+        boxes = np.concatenate([p[0] for p in parts])
+        channels = np.concatenate([p[1] for p in parts])
+        frame_index = np.repeat(np.arange(len(parts), dtype=np.int64), [len(p[0]) for p in parts])
+        return (boxes, channels, frame_index)
 
 
 def _sample_name(index: Any, position: int) -> str:
@@ -276,9 +315,10 @@ class _BufferPool:
     A buffer is handed out as a tensor over a numpy view of it; the tensor's storage holds that view,
     and the view's finalizer gives the buffer back when the storage is freed, i.e. when nothing (the
     tensor, its views, a .numpy() of it) refers to the batch any more. A batch kept by the caller is
-    therefore never written again. At most ``keep`` idle buffers are kept; more are freed."""
+    therefore never written again. At most ``keep`` idle buffers are kept, more are freed: the
+    default, 4, covers the render jobs that may be queued but not started, plus one."""
 
-    def __init__(self, frame_shape: tuple[int, ...], dtype: np.dtype[Any], keep: int = 2) -> None:
+    def __init__(self, frame_shape: tuple[int, ...], dtype: np.dtype[Any], keep: int = 4) -> None:
         self.frame_shape = frame_shape
         self.dtype = dtype
         self.keep = keep
@@ -315,7 +355,7 @@ class _BufferPool:
 
 
 class _RenderClock:
-    """The render thread's time and batch count, over a loader's life (all its passes)."""
+    """The render threads' time and batch count, over a loader's life (all its passes)."""
 
     def __init__(self) -> None:
         self.seconds = 0.0
@@ -330,18 +370,20 @@ class _RenderClock:
 
 def _timed_render(
     clock: _RenderClock, spec: PlanView, pool: _BufferPool | None, threads: int, batch: _SampleBatch
-) -> dict[str, Any]:
-    """_render_samples, its time added to the clock."""
+) -> list[dict[str, Any]]:
+    """[_render_samples(...)], its time added to the clock. In a list that the caller empties: the
+    executor's thread holds the future a moment after the result is taken, and the batch must not be
+    kept alive by it (its buffer would not come back when the caller drops the batch)."""
     start = time.perf_counter()
     result = _render_samples(spec, pool, threads, batch)
     clock.add(time.perf_counter() - start)
-    return result
+    return [result]
 
 
 def _render_samples(
     spec: PlanView, pool: _BufferPool | None, threads: int, batch: _SampleBatch
 ) -> dict[str, Any]:
-    """The batch dict of collate(spec) from a worker's _SampleBatch; runs on the render thread.
+    """The batch dict of collate(spec) from a worker's _SampleBatch; runs on a render thread.
     pool None: pinned memory, from torch's caching host allocator."""
     indices, samples, keys, collated = batch.indices, batch.samples, batch.keys, batch.collated
     for position, s in enumerate(samples):
@@ -364,12 +406,6 @@ def _render_samples(
                 f"{_sample_name(indices[0], 0)}'s {sorted(map(str, first))}",
                 indices[position],
             )
-    to_render = samples
-    if collated:
-        # The spec reads arrays: the worker's stacked (or listed) tensors back as each sample's values.
-        to_render = [
-            {**s, **{k: _as_numpy(v[j]) for k, v in collated.items()}} for j, s in enumerate(samples)
-        ]
     shape = (len(samples), *spec.shape)
     if pool is None:
         plan = torch.empty(shape, dtype=_torch_dtype(spec.dtype), pin_memory=True)
@@ -377,7 +413,10 @@ def _render_samples(
     else:
         plan, out = pool.take(len(samples))
     try:
-        spec.render_batch(to_render, out=out, threads=threads)
+        if batch.prepared is not None:
+            _render_prepared(spec, batch.prepared, out, threads)
+        else:
+            spec.render_batch(_with_collated(samples, collated), out=out, threads=threads)
     except (TypeError, ValueError) as exc:
         raise _render_error(exc, indices) from exc
     result: dict[str, Any] = {PLAN_VIEW_KEY: plan}
@@ -389,6 +428,27 @@ def _render_samples(
         for key in keys:
             result[key] = pin_memory(result[key])
     return result
+
+
+def _render_prepared(
+    spec: PlanView, prepared: tuple[np.ndarray, np.ndarray, np.ndarray], out: np.ndarray, threads: int
+) -> None:
+    """Renders the workers' draw list into out: what spec.render_batch draws for these samples."""
+    boxes, channels, frame_index = prepared
+    grid = spec.grid
+    if grid.ego_heading != 0:
+        grid = PlanGrid(grid.size, grid.x_range, grid.y_range, ego_heading=0.0)
+    _core.render_batch(
+        boxes, channels, frame_index, out.shape[0], grid, spec.num_channels, spec.dtype, out, threads
+    )
+
+
+def _with_collated(samples: list[Mapping[str, Any]], collated: dict[Any, Any]) -> list[Mapping[str, Any]]:
+    """The samples with their tensor-valued keys back (as arrays, which the spec reads), taken from
+    the worker's stacked (or listed) tensors."""
+    if not collated:
+        return samples
+    return [{**s, **{k: _as_numpy(v[j]) for k, v in collated.items()}} for j, s in enumerate(samples)]
 
 
 def _as_numpy(value: Any) -> Any:
@@ -462,7 +522,7 @@ class PlanViewLoader:
             samples,
             batch_size=batch_size,
             num_workers=num_workers,
-            collate_fn=_gather_samples,
+            collate_fn=_GatherSamples(spec if _prepares_in_workers(spec) else None),
             **dataloader_kwargs,
         )
         self._pool = None if self._pinned else _BufferPool(spec.shape, spec.dtype)
@@ -490,9 +550,9 @@ class PlanViewLoader:
 
     @property
     def render_seconds(self) -> float:
-        """Seconds the render thread spent making batches (checking the samples, rendering, collating
-        the other keys), summed over all passes. That work overlaps the caller's use of the previous
-        batch: the time the caller waits for batches is what it costs."""
+        """Seconds the render threads spent making batches (checking the samples, rendering, collating
+        the other keys), summed over both threads and all passes. That work overlaps the caller's
+        use of the previous batches: the time the caller waits for batches is what it costs."""
         return self._clock.seconds
 
     @property
@@ -519,26 +579,29 @@ class PlanViewLoader:
 
 class PlanViewIterator:
     """One pass of a :class:`PlanViewLoader`: takes the workers' samples in this thread, renders them
-    on a background thread one batch ahead of the caller, and yields the batch dicts.
+    on background threads ahead of the caller, and yields the batch dicts in order.
 
     :meth:`close` (also called at the end, on ``del`` and when a ``for`` loop is left early) stops the
-    render thread and releases the DataLoader iterator, whose workers then exit (unless they are
+    render threads and releases the DataLoader iterator, whose workers then exit (unless they are
     persistent, in which case the DataLoader keeps them for the next pass)."""
 
-    #: Batches rendered ahead of the one the caller holds.
-    AHEAD = 1
+    #: Batches queued for rendering beyond the one the caller asks for.
+    AHEAD = 2
+    #: Render threads: two, so that one batch's Python work (checks, collating the other keys)
+    #: overlaps the other's C++ render, which releases the GIL.
+    RENDER_THREADS = 2
 
     def __init__(self, owner: PlanViewLoader) -> None:
-        """Starts the workers (before the render thread, so that fork copies no running thread)."""
+        """Starts the workers (before the render threads, so that fork copies no running thread)."""
         self._spec = owner.spec
         self._pool = owner._pool
         self._clock = owner._clock
         self._threads = owner.threads
         self._samples: Iterator[_SampleBatch] | None = iter(owner.dataloader)
         self._executor: ThreadPoolExecutor | None = ThreadPoolExecutor(
-            1, thread_name_prefix="planview-render"
+            self.RENDER_THREADS, thread_name_prefix="planview-render"
         )
-        self._pending: deque[Future[dict[str, Any]]] = deque()
+        self._pending: deque[Future[list[dict[str, Any]]]] = deque()
 
     def __iter__(self) -> PlanViewIterator:
         """Itself."""
@@ -552,8 +615,7 @@ class PlanViewIterator:
         if not self._pending:
             self.close()
             raise StopIteration
-        future = self._pending.popleft()
-        return future.result()
+        return self._pending.popleft().result().pop()
 
     def _top_up(self) -> None:
         """Takes samples from the DataLoader and queues their render until AHEAD + 1 are queued (the
@@ -566,7 +628,7 @@ class PlanViewIterator:
                 self._samples = None
                 return
             except Exception as exc:
-                failed: Future[dict[str, Any]] = Future()
+                failed: Future[list[dict[str, Any]]] = Future()
                 failed.set_exception(exc)
                 self._pending.append(failed)
                 return
@@ -609,11 +671,12 @@ def loader(
     large (64 x 2 x 512 x 512 is 32 MiB of uint8, 128 MiB of float32) and costs far more to allocate
     there and to hand over than to render (3-10 ms for 64 frames). So here the workers load and gather
     the samples (boxes, classes, ...: kilobytes; tensor-valued keys are stacked in the worker, as
-    default_collate does), and this process renders each batch with :meth:`PlanView.render_batch`
-    on ``threads`` threads (0: all cores) with the GIL released, on a background thread one batch
-    ahead of the caller, into buffers reused from batch to batch. A buffer is reused only once
-    nothing refers to its batch's tensor any more: a batch the caller keeps is never overwritten (it
-    costs a fresh buffer instead).
+    default_collate does) and, for a binary spec without layers, also turn each sample's boxes into
+    the batch's draw list (:meth:`PlanView.prepare`, the per-sample Python part of rendering). This
+    process renders each batch, what :meth:`PlanView.render_batch` draws, on ``threads`` threads
+    (0: all cores) with the GIL released, on background threads two batches ahead of the caller, into
+    buffers reused from batch to batch. A buffer is reused only once nothing refers to its batch's
+    tensor any more: a batch the caller keeps is never overwritten (it costs a fresh buffer instead).
 
     dataset: a map-style dataset of sample dicts (or an iterable dataset); spec: the
     :class:`~planview.PlanView`; batch_size, num_workers and ``dataloader_kwargs`` (shuffle, sampler,

@@ -5,6 +5,7 @@ no workers), kept batches never overwritten, early exits, errors named by datase
 from __future__ import annotations
 
 import gc
+import math
 import multiprocessing
 import threading
 import warnings
@@ -15,7 +16,7 @@ import pytest
 
 torch = pytest.importorskip("torch")
 import planview.torch as pvt  # noqa: E402
-from _collate_data import GRID_ARGS, SceneDataset  # noqa: E402
+from _collate_data import GRID_ARGS, NAMES, SceneDataset  # noqa: E402
 from _loader_data import (  # noqa: E402
     BatchedSceneDataset,
     FailingSceneDataset,
@@ -88,6 +89,77 @@ def test_uint8_travel_batches_equal_collate():
         np.testing.assert_array_equal(batch["plan_view"].numpy(), np.stack(expected))
 
 
+def hand_turned(sample):
+    """The sample's boxes and channels as drawn in the north view with the ego's box, turned by hand
+    (as in test_torch_collate.direct)."""
+    boxes = [list(map(float, b)) for b in sample["boxes"]] + [[0.0, 0.0, 0.0, 4.5, 1.9]]
+    channels = [NAMES.index(c) for c in sample["classes"]] + [2]
+    c, s = math.cos(sample["ego_heading"]), math.sin(sample["ego_heading"])
+    psi = sample["ego_heading"]
+    return [[c * x - s * y, s * x + c * y, yaw + psi, ln, wd] for x, y, yaw, ln, wd in boxes], channels
+
+
+def test_binary_specs_have_their_boxes_prepared_in_the_workers():
+    """The workers send the batch's draw list: every sample's boxes turned and with the ego's box, and
+    their frame index; the main process then only runs the C++ renderer."""
+    dataset = SceneDataset(10)
+    loader = pvt.loader(
+        dataset, make_spec(), batch_size=4, num_workers=1, multiprocessing_context=context("fork")
+    )
+    sent = next(iter(loader.dataloader))
+    boxes, channels, frame_index = sent.prepared
+    offset = 0
+    for j in range(4):
+        expected_boxes, expected_channels = hand_turned(dataset[j])
+        n = len(expected_boxes)
+        assert frame_index[offset : offset + n].tolist() == [j] * n
+        np.testing.assert_allclose(
+            boxes[offset : offset + n][:, [0, 1, 3, 4]],
+            np.array(expected_boxes)[:, [0, 1, 3, 4]],
+            atol=1e-12,
+        )
+        yaw_diff = np.angle(np.exp(1j * (boxes[offset : offset + n, 2] - np.array(expected_boxes)[:, 2])))
+        assert np.abs(yaw_diff).max() < 1e-12
+        assert channels[offset : offset + n].tolist() == expected_channels
+        offset += n
+    assert offset == len(boxes)
+    coverage = pv.PlanView(pv.PlanGrid(*GRID_ARGS), view="north", ego_marker=True, mode="coverage")
+    assert next(iter(pvt.loader(dataset, coverage, batch_size=4).dataloader)).prepared is None
+
+
+def test_coverage_specs_render_as_collate():
+    """Coverage mode (drawn frame by frame by spec.render_batch in this process) against pv.render of
+    the hand-turned boxes in coverage mode, and against collate(spec)."""
+    spec = pv.PlanView(pv.PlanGrid(*GRID_ARGS), view="north", ego_marker=True, mode="coverage")
+    dataset = SceneDataset(6)
+    loader = pvt.loader(dataset, spec, batch_size=3, num_workers=1, multiprocessing_context=context("fork"))
+    for k, batch in enumerate(loader):
+        samples = [dataset[i] for i in range(3 * k, 3 * k + 3)]
+        assert_same_batch(batch, pvt.collate(spec)(samples))
+        for j, sample in enumerate(samples):
+            boxes, channels = hand_turned(sample)
+            expected = pv.render(boxes, channels, pv.PlanGrid(*GRID_ARGS), 3, np.float32, mode="coverage")
+            np.testing.assert_allclose(batch["plan_view"][j].numpy(), expected, atol=1e-6)
+
+
+def test_per_box_values_render_as_collate():
+    """Samples with per-box values (drawn frame by frame by spec.render_batch here): each box draws
+    its value, composited by max, the ego's box 1."""
+    dataset = [{**SceneDataset(8)[i], "values": [2.0 + i + 0.5 * b for b in range(i % 4)]} for i in range(8)]
+    spec = make_spec()
+    for k, batch in enumerate(pvt.loader(dataset, spec, batch_size=4, num_workers=0)):
+        samples = dataset[4 * k : 4 * k + 4]
+        assert_same_batch(batch, pvt.collate(spec)(samples))
+        for j, sample in enumerate(samples):
+            boxes, channels = hand_turned(sample)
+            values = [*sample["values"], 1.0]
+            expected = pv.render(
+                boxes, channels, pv.PlanGrid(*GRID_ARGS), 3, np.float32, values=values, combine="max"
+            )
+            np.testing.assert_array_equal(batch["plan_view"][j].numpy(), expected)
+        assert batch["plan_view"].max() > 2.0
+
+
 @pytest.mark.parametrize("method", ["fork", "spawn"])
 def test_two_workers(method):
     loader = pvt.loader(
@@ -120,7 +192,7 @@ def test_tensor_valued_keys_from_workers():
 
 
 def test_a_kept_batch_is_never_overwritten():
-    """Batch 1's tensor, a view of batch 2 and a numpy view of batch 3 are kept while 17 more batches
+    """Batch 1's tensor, a view of batch 2 and a numpy view of batch 3 are kept while 16 more batches
     are rendered (into reused buffers: at most a few are ever allocated); they still hold their
     samples' pixels, rendered independently by pv.render."""
     dataset = SceneDataset(80)
@@ -135,28 +207,48 @@ def test_a_kept_batch_is_never_overwritten():
             kept["numpy"] = batch["plan_view"].numpy()
     del batch
     assert k == 19
-    assert loader._pool.allocated <= 6  # 3 kept, the rest reused
+    # 3 kept; the rest share a few: the loop's batch, the one returned and up to three queued
+    assert loader._pool.allocated <= 8
     np.testing.assert_array_equal(kept["tensor"].numpy(), np.stack([direct(dataset[i]) for i in range(4, 8)]))
     np.testing.assert_array_equal(kept["view"].numpy(), np.stack([direct(dataset[i]) for i in (9, 10)]))
     np.testing.assert_array_equal(kept["numpy"], np.stack([direct(dataset[i]) for i in range(12, 16)]))
 
 
 def test_buffers_are_reused_once_released():
-    """Dropping each batch before the next: three buffers serve every batch (the one the caller
-    holds, the one rendered ahead, the one rendering); a released buffer goes back to the pool."""
+    """Dropping each batch before the next, a few buffers serve all ten batches (the one returned and
+    up to three queued ahead: the exact number depends on the render threads' timing); keeping every
+    batch, each has its own. Released buffers wait in the pool, up to its keep."""
     loader = pvt.loader(SceneDataset(40), make_spec(), batch_size=4)
-    pointers = set()
     for batch in loader:
-        pointers.add(batch["plan_view"].data_ptr())
         del batch
-    assert loader._pool.allocated == len(pointers) <= 3
+    assert loader._pool.allocated <= 5
     kept = list(loader)  # keeping every batch: each needs its own buffer
     assert len({b["plan_view"].data_ptr() for b in kept}) == 10
     for k, batch in enumerate(kept):
         np.testing.assert_array_equal(batch["plan_view"][0].numpy(), direct(SceneDataset(40)[4 * k]))
     del kept, batch
     gc.collect()
-    assert loader._pool.idle == 2  # released, up to the pool's two idle buffers
+    assert loader._pool.idle == loader._pool.keep == 4
+
+
+def test_the_pool_takes_a_buffer_back_only_when_nothing_refers_to_it():
+    pool = pvt._BufferPool((2, 3), np.dtype(np.uint8))
+    tensor, out = pool.take(4)
+    assert tensor.shape == (4, 2, 3) and tensor.dtype == torch.uint8 and out.ctypes.data == tensor.data_ptr()
+    pointer = tensor.data_ptr()
+    del out
+    view = tensor[1]
+    array = tensor.numpy()
+    del tensor
+    assert pool.idle == 0  # the view and the array still refer to it
+    del view
+    assert pool.idle == 0
+    del array
+    assert pool.idle == 1 and pool.allocated == 1
+    again, out = pool.take(3)  # fits in the returned buffer
+    assert pool.allocated == 1 and pool.idle == 0 and again.shape == (3, 2, 3) and again.data_ptr() == pointer
+    bigger, _ = pool.take(5)  # does not fit in any idle buffer: a new one
+    assert pool.allocated == 2 and bigger.data_ptr() != again.data_ptr()
 
 
 @pytest.mark.parametrize("persistent", [False, True])
@@ -179,7 +271,7 @@ def test_break_and_del_shut_down(persistent):
     assert len(workers) == (2 if persistent else 0)
     iterator = iter(loader)
     check_batch(next(iterator), [0, 1])
-    assert len(render_threads()) == 1
+    assert render_threads()
     del iterator
     assert not render_threads()
     del loader, batch
