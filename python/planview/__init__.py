@@ -6,7 +6,7 @@ object class, as in "Monocular Plan View Networks for Autonomous Driving"
 header-only C++ (include/planview/); this package binds them.
 """
 
-from . import kitti
+from . import kitti, pictures
 from ._core import (
     Camera,
     PlanGrid,
@@ -40,11 +40,12 @@ from .headings import (
     yaw_from_heading,
 )
 from .pictures import colorize, save_png, side_by_side
-from .spec import PlanView
+from .spec import Layer, PlanView
 from .views import ego_box, rotate_boxes, rotate_points, world_points_to_ego, world_to_ego
 
 __all__ = [
     "Camera",
+    "Layer",
     "PlanGrid",
     "PlanView",
     "__version__",
@@ -63,6 +64,7 @@ __all__ = [
     "include_dir",
     "kitti",
     "local_yaw",
+    "pictures",
     "max_pixels_per_channel",
     "render",
     "render_batch",

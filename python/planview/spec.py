@@ -1,42 +1,61 @@
 """Scene specs: everything a data loader needs to turn samples into plan views, in one picklable object.
 
 A :class:`PlanView` holds the grid, the class-to-channel map, the view (direction of travel or north
-up), whether the ego's own box gets a channel, the map and history layers, the rendering mode and the
-output dtype. Calling it on a sample (a dict with "boxes" and "classes", optionally "values",
-"history", "map_polylines" and "map_polygons") renders that sample; :meth:`PlanView.render_batch`
-renders a list of samples, in one call to the C++ batch renderer where it can.
+up), whether the ego's own box gets a channel, the named map and history layers (:class:`Layer`), the
+rendering mode and the output dtype. Calling it on a sample (a dict with "boxes" and "classes",
+optionally "values", "ego_pose" and one key per layer) renders that sample;
+:meth:`PlanView.render_batch` renders a list of samples, in one call to the C++ batch renderer where
+it can.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from typing import Any, Literal, cast
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, Literal, Union, cast
 
 import numpy as np
 import numpy.typing as npt
 
 from ._core import PlanGrid, render, render_batch, render_history, render_polygons, render_polylines
-from .views import ego_box, rotate_boxes, world_points_to_ego, world_to_ego
+from .views import ego_box, rotate_boxes, world_to_ego
 
-__all__ = ["SPEC_VERSION", "PlanView"]
+__all__ = ["SPEC_VERSION", "Layer", "PlanView"]
 
-#: The version written by :meth:`PlanView.to_dict` and the only one :meth:`PlanView.from_dict` reads.
-SPEC_VERSION = 1
+#: The version written by :meth:`PlanView.to_dict`. :meth:`PlanView.from_dict` also reads version 1
+#: (whose layers were the keys "map_polygons", "map_polylines" and "history").
+SPEC_VERSION = 2
+_READABLE_VERSIONS = (1, 2)
 
 _VIEWS = ("travel", "north")
 _MODES = ("binary", "coverage")
 _COMBINES = ("sum", "max", "overwrite")
 _DTYPES = ("uint8", "bool", "float32", "float64")
-_LAYERS = ("map_polygons", "map_polylines", "history")
-_DICT_KEYS = ("version", "grid", "classes", "view", "ego_marker", "mode", "combine", "dtype", *_LAYERS)
+_LEGACY_LAYERS = ("map_polygons", "map_polylines", "history")
+_DICT_KEYS = ("version", "grid", "classes", "view", "ego_marker", "mode", "combine", "dtype", "layers")
+_DICT_KEYS_V1 = (
+    "version",
+    "grid",
+    "classes",
+    "view",
+    "ego_marker",
+    "mode",
+    "combine",
+    "dtype",
+    *_LEGACY_LAYERS,
+)
 _GRID_KEYS = ("size", "x_range", "y_range", "ego_heading")
-#: Per layer: its options and their defaults ("channel" is the name of the layer's channel).
-_LAYER_OPTIONS: dict[str, dict[str, Any]] = {
-    "map_polygons": {"channel": "map"},
-    "map_polylines": {"channel": "map", "thickness": 0.3},
-    "history": {"channel": "history", "thickness": 0.5, "fade": True},
+_LAYER_KINDS = ("polygons", "polylines", "history")
+#: Per legacy keyword: the layer's kind and its options' defaults ("channel" is the name of its channel).
+_LEGACY_OPTIONS: dict[str, dict[str, Any]] = {
+    "map_polygons": {"kind": "polygons", "channel": "map"},
+    "map_polylines": {"kind": "polylines", "channel": "map", "thickness": 0.3},
+    "history": {"kind": "history", "channel": "history", "thickness": 0.5, "fade": True},
 }
+#: Default thickness (metres) per layer kind.
+_DEFAULT_THICKNESS = {"polylines": 0.3, "history": 0.5}
+#: Vertices farther than this from the origin (metres) are refused before anything is drawn.
+_MAX_COORDINATE = 1e15
 
 View = Literal["travel", "north"]
 Mode = Literal["binary", "coverage"]
@@ -52,6 +71,139 @@ def _choice(value: object, name: str, choices: Sequence[str]) -> str:
         options = " or ".join(repr(c) for c in choices)
         raise ValueError(f"{name}: expected {options}, got {value!r}")
     return value
+
+
+class Layer:
+    """One named map or history layer of a :class:`PlanView`.
+
+    name: the sample key the layer reads (e.g. "drivable_area"); unique within a spec.
+    kind: "polygons" (filled areas, :func:`planview.render_polygons`), "polylines" (lines of
+    ``thickness`` metres, :func:`planview.render_polylines`) or "history" (the ego's past poses as one
+    polyline, :func:`planview.render_history`).
+    channel: the name of the layer's channel; default the layer's name. Layers that give the same
+    channel name share one channel. It may not be a class name or "ego".
+    thickness: metres, > 0, for polylines (default 0.3) and history (default 0.5); None otherwise.
+    fade: history only (default True): older poses drawn fainter, (i + 1) / T; needs a float dtype
+    in binary mode.
+
+    A layer's sample value is, for polygons and polylines, a list of (M_i, 2) vertex arrays, an
+    (P, M, 2) array, or the ragged form ``{"vertices": (M, 2), "offsets": (P + 1,)}`` (shape i is
+    ``vertices[offsets[i]:offsets[i + 1]]``; drawn in one C++ call without per-shape Python work);
+    for history, (T, 2) or (T, 3) poses, oldest first.
+    """
+
+    __slots__ = ("_name", "_kind", "_channel", "_thickness", "_fade")
+
+    def __init__(
+        self,
+        name: str,
+        kind: str,
+        channel: str | None = None,
+        thickness: float | None = None,
+        fade: bool | None = None,
+    ) -> None:
+        """Checks the options and fills in the defaults (see the class docstring)."""
+        if not isinstance(name, str) or not name:
+            raise TypeError(f"layer name: expected a non-empty str, got {name!r}")
+        where = f"layer {name!r}"
+        self._name = name
+        self._kind = _choice(kind, f"{where}: kind", _LAYER_KINDS)
+        self._channel = name if channel is None else channel
+        if not isinstance(self._channel, str) or not self._channel:
+            raise TypeError(f"{where}: 'channel' must be a non-empty str, got {self._channel!r}")
+        self._thickness = _layer_thickness(kind, thickness, where)
+        self._fade = _layer_fade(kind, fade, where)
+
+    @property
+    def name(self) -> str:
+        """The sample key the layer reads."""
+        return self._name
+
+    @property
+    def kind(self) -> str:
+        """ "polygons", "polylines" or "history"."""
+        return self._kind
+
+    @property
+    def channel(self) -> str:
+        """The name of the layer's channel."""
+        return self._channel
+
+    @property
+    def thickness(self) -> float | None:
+        """Line width in metres (polylines and history), None for polygons."""
+        return self._thickness
+
+    @property
+    def fade(self) -> bool | None:
+        """Whether older history poses are drawn fainter (history), None for other kinds."""
+        return self._fade
+
+    def __eq__(self, other: object) -> bool:
+        """Layers are equal when their :meth:`options` are."""
+        if not isinstance(other, Layer):
+            return NotImplemented
+        return self.options() == other.options()
+
+    def __hash__(self) -> int:
+        """Hash of the options."""
+        return hash(tuple(self.options().items()))
+
+    def __repr__(self) -> str:
+        """The constructor call that makes this layer."""
+        return "Layer(" + ", ".join(f"{k}={v!r}" for k, v in self.options().items()) + ")"
+
+    def options(self) -> dict[str, Any]:
+        """The layer as a JSON-compatible dict (the keys that apply to its kind)."""
+        d: dict[str, Any] = {"name": self.name, "kind": self.kind, "channel": self.channel}
+        if self.thickness is not None:
+            d["thickness"] = self.thickness
+        if self.fade is not None:
+            d["fade"] = self.fade
+        return d
+
+    @classmethod
+    def from_options(cls, options: Layer | Mapping[str, Any]) -> Layer:
+        """A layer from a :class:`Layer` or a dict as written by :meth:`options`."""
+        if isinstance(options, Layer):
+            return options
+        if not isinstance(options, Mapping):
+            raise TypeError(f"layers: expected Layer objects or dicts, got {type(options).__name__}")
+        known = ("name", "kind", "channel", "thickness", "fade")
+        unknown = [k for k in options if k not in known]
+        if unknown:
+            raise ValueError(f"layers: unknown option(s) {unknown}; expected some of {list(known)}")
+        for key in ("name", "kind"):
+            if key not in options:
+                raise ValueError(f"layers: a layer needs {key!r}, got {dict(options)!r}")
+        return cls(**options)
+
+
+LayerLike = Union[Layer, Mapping[str, Any]]
+
+
+def _layer_thickness(kind: str, thickness: object, where: str) -> float | None:
+    if kind == "polygons":
+        if thickness is not None:
+            raise ValueError(f"{where}: 'thickness' is for polylines and history, not polygons")
+        return None
+    t = _DEFAULT_THICKNESS[kind] if thickness is None else thickness
+    if isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{where}: 'thickness' must be a number (metres), got {t!r}")
+    if not (math.isfinite(float(t)) and float(t) > 0):
+        raise ValueError(f"{where}: 'thickness' must be finite and > 0, got {t!r}")
+    return float(t)
+
+
+def _layer_fade(kind: str, fade: object, where: str) -> bool | None:
+    if kind != "history":
+        if fade is not None:
+            raise ValueError(f"{where}: 'fade' is for history layers only")
+        return None
+    fade = True if fade is None else fade
+    if not isinstance(fade, (bool, np.bool_)):
+        raise TypeError(f"{where}: 'fade' must be a bool, got {fade!r}")
+    return bool(fade)
 
 
 class PlanView:
@@ -72,21 +224,26 @@ class PlanView:
     mode, combine: as in :func:`planview.render` ("binary" or "coverage"; "sum" or "max"; with
     per-box values, binary mode only, "overwrite" or otherwise max).
     dtype: the output element type: float32 (default), float64, uint8 or bool (binary mode only).
-    map_polygons, map_polylines, history: the layers, None (off, the default), True (on with the
-    defaults) or a dict of options: "channel" (the name of the layer's channel; default "map" for
-    both map layers, which then share one channel, and "history"), "thickness" (metres, > 0: default
-    0.3 for map_polylines, 0.5 for history) and, for history, "fade" (default True: older poses
-    drawn fainter, (i + 1) / T; needs a float dtype in binary mode). Each distinct layer channel
-    name adds a channel after the classes and the ego, in the order map_polygons, map_polylines,
-    history; a name may not be a class name or "ego".
+    layers: the named map and history layers, a sequence of :class:`Layer` (or dicts of its options),
+    drawn in order after the boxes. Each distinct channel name adds a channel after the classes and
+    the ego, in the order the layers first name it; a sample gives a layer's input under the layer's
+    name (see :class:`Layer` for the accepted forms). Example: ``layers=[Layer("drivable_area",
+    "polygons"), Layer("lane_boundary", "polylines", thickness=0.2)]``.
+    map_polygons, map_polylines, history: shorthands kept from the first spec format, None (off, the
+    default), True or a dict of options ("channel", "thickness", "fade"): layers named
+    "map_polygons" (kind polygons, channel "map"), "map_polylines" (polylines, channel "map",
+    thickness 0.3) and "history" (history, channel "history", thickness 0.5, fade True), placed
+    before ``layers`` in that order.
 
     Optional sample keys (see :meth:`__call__`): "values" (N,) per-box values, drawn instead of 1
-    (:func:`planview.render`'s ``values``, binary mode); "map_polygons" and "map_polylines", lists of
-    (M_i, 2) arrays of (X, Y) vertices (:func:`planview.render_polygons`,
-    :func:`planview.render_polylines`); "history", (T, 2) or (T, 3) past ego poses, oldest first
-    (:func:`planview.render_history`). All are in the ego frame, or in the world frame when the
-    sample has "ego_pose", and are turned with the view like the boxes. A layer's key is ignored
-    when the spec does not have that layer.
+    (:func:`planview.render`'s ``values``, binary mode), and one key per layer. Boxes and layers are
+    in the ego frame, or in the world frame when the sample has "ego_pose" (taken to the ego frame in
+    C++, inside the render calls), and are turned with the view. A layer's key is ignored when the
+    sample lacks it or gives None; keys of layers the spec does not have are ignored.
+
+    Calling the spec zeroes the output (or ``out``) and then draws; in coverage mode polygon and
+    polyline layers combine like boxes (``combine``: "sum", saturating at 1, so map tiles that share
+    an edge leave no seam, or "max").
 
     The spec is picklable (DataLoader workers started by spawn receive it), compares equal by value
     and round-trips through :meth:`to_dict` / :meth:`from_dict` (JSON-compatible). Raises ValueError
@@ -104,6 +261,7 @@ class PlanView:
         "_num_classes",
         "_layers",
         "_layer_channels",
+        "_channel_of_layer",
     )
 
     def __init__(
@@ -118,6 +276,7 @@ class PlanView:
         map_polygons: Mapping[str, Any] | bool | None = None,
         map_polylines: Mapping[str, Any] | bool | None = None,
         history: Mapping[str, Any] | bool | None = None,
+        layers: Iterable[LayerLike] | None = None,
     ) -> None:
         """See the class docstring."""
         if grid is None:
@@ -165,26 +324,37 @@ class PlanView:
         self._dtype = dt
         self._num_classes = len(used)
         given = {"map_polygons": map_polygons, "map_polylines": map_polylines, "history": history}
-        self._layers: dict[str, dict[str, Any]] = {}
+        all_layers = [lay for key in _LEGACY_LAYERS if (lay := _legacy_layer(key, given[key])) is not None]
+        if layers is not None:
+            if isinstance(layers, (str, bytes, Mapping)) or not isinstance(layers, Iterable):
+                raise TypeError(f"layers: expected a list of Layer objects, got {type(layers).__name__}")
+            all_layers += [Layer.from_options(lay) for lay in layers]
+        self._layers: dict[str, Layer] = {}
         self._layer_channels: dict[str, int] = {}
-        for layer in _LAYERS:
-            cfg = _layer_config(layer, given[layer])
-            if cfg is None:
-                continue
-            name = cfg["channel"]
-            if name in cmap or name == "ego":
-                raise ValueError(
-                    f"{layer}: channel {name!r} is a class name or 'ego'; give the layer its own name"
-                )
-            if layer == "history" and cfg["fade"] and self._mode == "binary" and dt.kind not in "f":
-                raise ValueError(
-                    f"history: fade=True needs a float dtype in binary mode, got {dt.name} (or fade=False)"
-                )
-            if name not in self._layer_channels:
-                self._layer_channels[name] = (
-                    self._num_classes + int(self._ego_marker) + len(self._layer_channels)
-                )
-            self._layers[layer] = cfg
+        self._channel_of_layer: dict[str, int] = {}
+        for lay in all_layers:
+            self._add_layer(lay, cmap)
+
+    def _add_layer(self, lay: Layer, cmap: Mapping[str, int]) -> None:
+        where = lay.name if lay.name in _LEGACY_LAYERS else f"layer {lay.name!r}"
+        if lay.name in self._layers:
+            raise ValueError(f"layers: two layers are named {lay.name!r}")
+        if lay.name in ("boxes", "classes", "values", "ego_pose", "ego_heading"):
+            raise ValueError(f"{where}: {lay.name!r} is a sample key of its own; give the layer another name")
+        name = cast(str, lay.channel)
+        if name in cmap or name == "ego":
+            raise ValueError(
+                f"{where}: channel {name!r} is a class name or 'ego'; give the layer its own name"
+            )
+        if lay.kind == "history" and lay.fade and self._mode == "binary" and self._dtype.kind != "f":
+            raise ValueError(
+                f"{where}: fade=True needs a float dtype in binary mode, "
+                f"got {self._dtype.name} (or fade=False)"
+            )
+        if name not in self._layer_channels:
+            self._layer_channels[name] = self._num_classes + int(self._ego_marker) + len(self._layer_channels)
+        self._layers[lay.name] = lay
+        self._channel_of_layer[lay.name] = self._layer_channels[name]
 
     # --- properties -----------------------------------------------------------------------------
 
@@ -224,9 +394,14 @@ class PlanView:
         return self._dtype
 
     @property
-    def layers(self) -> dict[str, dict[str, Any]]:
-        """The layers that are on, each with its options (copies): {"history": {"channel": ...}, ...}."""
-        return {k: dict(v) for k, v in self._layers.items()}
+    def layers(self) -> dict[str, Layer]:
+        """The layers, by name, in drawing order: {"drivable_area": Layer(...), ...}."""
+        return dict(self._layers)
+
+    @property
+    def layer_channels(self) -> dict[str, int]:
+        """Each layer's channel index, by layer name."""
+        return dict(self._channel_of_layer)
 
     @property
     def num_channels(self) -> int:
@@ -247,6 +422,36 @@ class PlanView:
         """(C, H, W) of one rendered sample."""
         h, w = self._grid.size
         return (self.num_channels, h, w)
+
+    def colorize(self, img: npt.ArrayLike, background: npt.ArrayLike | None = None) -> npt.NDArray[np.uint8]:
+        """A rendered (C, H, W) sample as an (H, W, 3) uint8 RGB picture, painted by channel name.
+
+        Layer channels are painted first, in their order, then the classes, then the ego, so map
+        layers lie under the objects whatever their channel index. Each channel takes its colour
+        from :data:`planview.pictures.NAMED_COLOURS` by name ("vehicle", "pedestrian", "cyclist",
+        "ego", "drivable_area", "crosswalk", "lane_boundary", "lane_centerline", "history", "map"),
+        or else the next of ``CLASS_COLOURS`` / ``LAYER_COLOURS``; blending as in
+        :func:`planview.colorize`. background: an RGB colour (default :data:`planview.pictures.BACKGROUND`).
+        """
+        from . import pictures
+
+        arr = np.asarray(img)
+        if arr.ndim != 3 or arr.shape[0] != self.num_channels:
+            raise ValueError(f"img: expected shape ({self.num_channels}, H, W), got {arr.shape}")
+        names = self.channel_names
+        first_layer = self._num_classes + int(self._ego_marker)
+        palette, spare = [], {"class": 0, "layer": 0}
+        for k, name in enumerate(names):
+            kind = "layer" if k >= first_layer else "class"
+            colour = pictures.NAMED_COLOURS.get(name.split("/")[0])
+            if colour is None:
+                cycle = pictures.LAYER_COLOURS if kind == "layer" else pictures.CLASS_COLOURS
+                colour = cycle[spare[kind] % len(cycle)]
+                spare[kind] += 1
+            palette.append(colour)
+        order = list(range(first_layer, len(names))) + list(range(first_layer))
+        bg = pictures.BACKGROUND if background is None else background
+        return pictures.colorize(arr, np.array(palette, np.uint8), bg, order=order)
 
     # --- serialization --------------------------------------------------------------------------
 
@@ -271,30 +476,33 @@ class PlanView:
             "combine": self._combine,
             "dtype": self._dtype.name,
         }
-        for layer, cfg in self._layers.items():
-            d[layer] = dict(cfg)
+        if self._layers:
+            d["layers"] = [lay.options() for lay in self._layers.values()]
         return d
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> PlanView:
         """The spec described by ``d`` (as written by :meth:`to_dict`).
 
-        "version" is required and must be :data:`SPEC_VERSION`; the other keys are optional and take
-        the constructor's defaults. Raises ValueError for unknown keys (at the top level or in
-        "grid"), a missing or unsupported version, and bad values (TypeError for wrong types).
+        "version" is required: :data:`SPEC_VERSION`, or 1 (the first format, whose layers were the
+        keys "map_polygons", "map_polylines" and "history"); the other keys are optional and take the
+        constructor's defaults. Raises ValueError for unknown keys (at the top level or in "grid"), a
+        missing or unsupported version, and bad values (TypeError for wrong types).
         """
         if not isinstance(d, Mapping):
             raise TypeError(f"d: expected a dict, got {type(d).__name__}")
-        unknown = [k for k in d if k not in _DICT_KEYS]
-        if unknown:
-            raise ValueError(f"d: unknown key(s) {unknown}; expected some of {list(_DICT_KEYS)}")
         if "version" not in d:
             raise ValueError("d: missing 'version'")
         version = d["version"]
-        if isinstance(version, bool) or version != SPEC_VERSION:
+        if isinstance(version, bool) or version not in _READABLE_VERSIONS:
+            readable = " and ".join(str(v) for v in _READABLE_VERSIONS)
             raise ValueError(
-                f"version: unsupported spec version {version!r} (this planview reads {SPEC_VERSION})"
+                f"version: unsupported spec version {version!r} (this planview reads {readable})"
             )
+        keys = _DICT_KEYS_V1 if version == 1 else _DICT_KEYS
+        unknown = [k for k in d if k not in keys]
+        if unknown:
+            raise ValueError(f"d: unknown key(s) {unknown}; expected some of {list(keys)}")
         kwargs: dict[str, Any] = {}
         if "grid" in d:
             g = d["grid"]
@@ -305,7 +513,7 @@ class PlanView:
                 raise ValueError(f"grid: unknown key(s) {unknown}; expected some of {list(_GRID_KEYS)}")
             gargs = {k: tuple(g[k]) for k in _GRID_KEYS if k in g and k != "ego_heading"}
             kwargs["grid"] = PlanGrid(**gargs, ego_heading=g.get("ego_heading", 0.0))
-        for key in ("classes", "view", "ego_marker", "mode", "combine", "dtype", *_LAYERS):
+        for key in keys[2:]:
             if key in d:
                 kwargs[key] = d[key]
         return cls(**kwargs)
@@ -327,7 +535,9 @@ class PlanView:
         return (
             f"PlanView(grid={self._grid!r}, classes={self._classes!r}, view={self._view!r}, "
             f"ego_marker={self._ego_marker!r}, mode={self._mode!r}, dtype=np.{self._dtype.name}, "
-            f"combine={self._combine!r}" + "".join(f", {k}={v!r}" for k, v in self._layers.items()) + ")"
+            f"combine={self._combine!r}"
+            + (f", layers={list(self._layers.values())!r}" if self._layers else "")
+            + ")"
         )
 
     # --- rendering ------------------------------------------------------------------------------
@@ -347,15 +557,15 @@ class PlanView:
         ``name`` prefixes error messages. Raises ValueError or TypeError naming the key for
         malformed samples.
         """
-        boxes, channels, heading = self._frame(sample, name)
-        if heading != 0:
-            boxes = rotate_boxes(boxes, heading)
-        return boxes, channels
+        frame = self._frame(sample, name)
+        boxes = frame.ego_frame_boxes()
+        if frame.heading != 0:
+            boxes = rotate_boxes(boxes, frame.heading)
+        return boxes, frame.channels
 
-    def _frame(
-        self, sample: Mapping[str, Any], name: str
-    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], float]:
-        """Ego-frame boxes, their channels (the ego's box last when marked) and the view's heading."""
+    def _frame(self, sample: Mapping[str, Any], name: str) -> _Frame:
+        """The sample's boxes (in its own frame, the ego's box appended when marked), their channels,
+        its ego pose and the view's heading; no layers, no values."""
         if not isinstance(sample, Mapping):
             raise TypeError(
                 f"{name}: expected a dict with 'boxes' and 'classes', got {type(sample).__name__}"
@@ -363,76 +573,60 @@ class PlanView:
         for key in ("boxes", "classes"):
             if key not in sample:
                 raise ValueError(f"{name}: missing key {key!r}")
-        where = f"{name}['boxes']"
-        try:
-            boxes = np.array(sample["boxes"], dtype=np.float64)
-        except (TypeError, ValueError):
-            raise TypeError(f"{where}: expected an (N, 5) array of numbers") from None
-        if boxes.ndim == 1 and boxes.shape[0] == 0:
-            boxes = boxes.reshape(0, 5)
-        if boxes.ndim != 2 or boxes.shape[1] != 5:
-            raise ValueError(
-                f"{where}: expected shape (N, 5) of (x, y, yaw, length, width), got {boxes.shape}"
-            )
-        bad = ~np.isfinite(boxes).all(axis=1)
-        if bad.any():
-            raise ValueError(f"{where}: row {int(np.argmax(bad))} is not finite")
-        bad = ~((boxes[:, 3] > 0) & (boxes[:, 4] > 0))
-        if bad.any():
-            raise ValueError(f"{where}: row {int(np.argmax(bad))}: length and width must be > 0")
+        boxes = _boxes(sample["boxes"], f"{name}['boxes']")
         channels = self._channels(sample["classes"], len(boxes), f"{name}['classes']")
-
         pose = sample.get("ego_pose")
-        if pose is not None:
-            pose_xyz = self._pose(pose, f"{name}['ego_pose']")
-            boxes = world_to_ego(boxes, pose_xyz)
+        pose_xyz = None if pose is None else self._pose(pose, f"{name}['ego_pose']")
         if self._ego_marker:
-            boxes = np.concatenate([boxes, ego_box()])
+            marker = ego_box()
+            if pose_xyz is not None:  # the ego's box in the world frame
+                marker[0, :3] = (pose_xyz[0], pose_xyz[1], pose_xyz[2] % (2 * math.pi))
+            boxes = np.concatenate([boxes, marker])
             channels = np.concatenate([channels, np.array([self._num_classes], np.int64)])
         heading = self._grid.ego_heading
         if self._view == "north":
             heading += self._heading(sample, name)
-        return boxes, channels, heading
+        return _Frame(boxes, channels, pose_xyz, heading)
 
     def __call__(self, sample: Mapping[str, Any], out: npt.NDArray[Any] | None = None) -> npt.NDArray[Any]:
         """Render one sample to a (C, H, W) array of the spec's dtype, or into ``out``.
 
         sample: a dict with "boxes" ((N, 5) of x, y, yaw, length, width; N may be 0), "classes" (N
         names of the class map or channel indices), optionally "ego_pose" ((x, y, psi): the boxes and
-        layers are in the world frame and are taken to the ego frame first), "ego_heading" (psi,
-        radians counter-clockwise from the world's +Y, used by the north view; it defaults to the
-        pose's psi), "values" ((N,) per-box values, binary mode: each box draws its value instead
-        of 1, composited by max, or in input order with combine="overwrite"; the ego's box draws
-        1), and the layers' "map_polygons", "map_polylines" and "history" (see the class
-        docstring). Other keys are ignored. The sample is drawn on the grid with ``ego_heading``
-        set to the view's heading: boxes and layers are turned in C++ before drawing. out: a
-        C-contiguous writable (C, H, W) array of the spec's dtype (a torch tensor's .numpy() view
-        works), returned. A malformed sample raises before anything is written.
+        layers are in the world frame and are taken to the ego frame, in C++, by the render calls),
+        "ego_heading" (psi, radians counter-clockwise from the world's +Y, used by the north view;
+        it defaults to the pose's psi), "values" ((N,) per-box values, binary mode: each box draws
+        its value instead of 1, composited by max, or in input order with combine="overwrite"; the
+        ego's box draws 1), and one key per layer (see :class:`Layer`). Other keys are ignored. The
+        sample is drawn on the grid with ``ego_heading`` set to the view's heading: boxes and
+        layers are turned in C++ before drawing. out: a C-contiguous writable (C, H, W) array of the
+        spec's dtype (a torch tensor's .numpy() view works), returned. The output is zeroed, then
+        drawn: one :func:`planview.render` call for the boxes and one call per layer. A malformed
+        sample raises before anything is written.
         """
-        boxes, channels, heading = self._frame(sample, "sample")
-        values = self._values(sample, len(boxes) - int(self._ego_marker), "sample")
+        frame = self._frame(sample, "sample")
+        values = self._values(sample, len(frame.boxes) - int(self._ego_marker), "sample")
         layers = self._layer_inputs(sample, "sample")
-        return self._draw(boxes, channels, heading, values, layers, out)
+        return self._draw(frame, values, layers, out)
 
     def _draw(
         self,
-        boxes: npt.NDArray[np.float64],
-        channels: npt.NDArray[np.int64],
-        heading: float,
+        frame: _Frame,
         values: npt.NDArray[np.float64] | None,
-        layers: dict[str, Any],
+        layers: dict[str, tuple[Any, ...]],
         out: npt.NDArray[Any] | None,
     ) -> npt.NDArray[Any]:
-        grid = self._grid_at(heading)
+        grid = self._grid_at(frame.heading)
         mode = cast(Mode, self._mode)
         combine: Combine = cast(Combine, self._combine)
         if values is not None:
             if self._ego_marker:
                 values = np.concatenate([values, [1.0]])
             combine = "overwrite" if self._combine == "overwrite" else "max"
+        pose = frame.pose
         img = render(
-            boxes,
-            channels,
+            frame.boxes,
+            frame.channels,
             grid,
             self.num_channels,
             self._dtype,
@@ -440,17 +634,43 @@ class PlanView:
             mode=mode,
             combine=combine,
             values=values,
+            ego_pose=pose,
         )
         c = self.num_channels
-        for layer, data in layers.items():
-            cfg = self._layers[layer]
-            ch = self._layer_channels[cfg["channel"]]
-            if layer == "map_polygons":
-                render_polygons(data, [ch] * len(data), grid, c, out=img, mode=mode)
-            elif layer == "map_polylines":
-                render_polylines(data, [ch] * len(data), grid, c, cfg["thickness"], out=img, mode=mode)
+        layer_combine = "max" if self._combine == "overwrite" else self._combine
+        for layer_name, data in layers.items():
+            lay = self._layers[layer_name]
+            ch = self._channel_of_layer[layer_name]
+            if lay.kind == "polygons":
+                vertices, offsets = data
+                render_polygons(
+                    vertices,
+                    ch,
+                    grid,
+                    c,
+                    out=img,
+                    mode=mode,
+                    combine=layer_combine,
+                    offsets=offsets,
+                    ego_pose=pose,
+                )
+            elif lay.kind == "polylines":
+                vertices, offsets = data
+                render_polylines(
+                    vertices,
+                    ch,
+                    grid,
+                    c,
+                    lay.thickness,
+                    out=img,
+                    mode=mode,
+                    combine=layer_combine,
+                    offsets=offsets,
+                    ego_pose=pose,
+                )
             else:
-                render_history(data, grid, ch, c, cfg["thickness"], cfg["fade"], out=img, mode=mode)
+                (poses,) = data
+                render_history(poses, grid, ch, c, lay.thickness, lay.fade, out=img, mode=mode, ego_pose=pose)
         return img
 
     def _grid_at(self, heading: float) -> PlanGrid:
@@ -468,9 +688,10 @@ class PlanView:
         layer inputs, all samples go to one :func:`planview.render_batch` call (their boxes, turned
         by :meth:`prepare`, concatenated with a frame index) on ``threads`` threads (0 = all cores)
         with the GIL released; otherwise (coverage mode, which the batch renderer does not offer,
-        values or layers) the frames are rendered one by one into ``out``. An empty list gives a
-        (0, C, H, W) array. Errors name the sample and the key (``samples[3]['classes']: ...``);
-        nothing is written when a sample is malformed.
+        values or layers) the frames are rendered one by one into ``out``, each with a handful of
+        C++ calls (one for the boxes, one per layer). An empty list gives a (0, C, H, W) array.
+        Errors name the sample and the key (``samples[3]['classes']: ...``); nothing is written
+        when a sample is malformed.
         """
         if isinstance(samples, Mapping) or not isinstance(samples, Sequence):
             raise TypeError(f"samples: expected a list of sample dicts, got {type(samples).__name__}")
@@ -479,9 +700,9 @@ class PlanView:
         prepared = []
         for i, s in enumerate(samples):
             name = f"samples[{i}]"
-            boxes, channels, heading = self._frame(s, name)
-            values = self._values(s, len(boxes) - int(self._ego_marker), name)
-            prepared.append((boxes, channels, heading, values, self._layer_inputs(s, name)))
+            frame = self._frame(s, name)
+            values = self._values(s, len(frame.boxes) - int(self._ego_marker), name)
+            prepared.append((frame, values, self._layer_inputs(s, name)))
         b = len(prepared)
         shape = (b, *self.shape)
         if out is not None:
@@ -493,16 +714,19 @@ class PlanView:
                 raise TypeError(f"out: expected dtype {self._dtype.name}, got {out.dtype.name}")
         if b == 0:
             return out if out is not None else np.zeros(shape, self._dtype)
-        if self._mode == "coverage" or any(p[3] is not None or p[4] for p in prepared):
+        if self._mode == "coverage" or any(p[1] is not None or p[2] for p in prepared):
             if out is None:
                 out = np.empty(shape, self._dtype)
             for i, p in enumerate(prepared):
                 self._draw(*p, out=out[i])
             return out
-        turned = [rotate_boxes(p[0], p[2]) if p[2] != 0 else p[0] for p in prepared]
+        turned = []
+        for frame, _, _ in prepared:
+            boxes = frame.ego_frame_boxes()
+            turned.append(rotate_boxes(boxes, frame.heading) if frame.heading != 0 else boxes)
         counts = [len(t) for t in turned]
         boxes = np.concatenate(turned)
-        channels = np.concatenate([p[1] for p in prepared])
+        channels = np.concatenate([p[0].channels for p in prepared])
         frame_index = np.repeat(np.arange(b, dtype=np.int64), counts)
         return render_batch(
             boxes,
@@ -523,6 +747,11 @@ class PlanView:
             raise TypeError(
                 f"{where}: expected a sequence of {n} class names or channel indices, got a string"
             )
+        if isinstance(classes, list) and len(classes) == n:
+            try:  # the common case, a list of known names: one dict lookup each
+                return np.array([self._classes[c] for c in classes], np.int64).reshape(n)
+            except (KeyError, TypeError):
+                pass  # ints, unknown names, other objects: checked one by one below
         items: list[Any]
         if isinstance(classes, np.ndarray):
             if classes.ndim != 1 or classes.shape[0] != n:
@@ -576,29 +805,21 @@ class PlanView:
             raise ValueError(f"{where}: element {int(np.argmax(~np.isfinite(v)))} is not finite")
         return v
 
-    def _layer_inputs(self, sample: Mapping[str, Any], name: str) -> dict[str, Any]:
-        """The sample's layer inputs for the layers the spec has, checked and in the ego frame."""
-        pose = sample.get("ego_pose")
-        pose_xyz = None if pose is None else self._pose(pose, f"{name}['ego_pose']")
-        found: dict[str, Any] = {}
-        for layer in self._layers:
-            if sample.get(layer) is None:
+    def _layer_inputs(self, sample: Mapping[str, Any], name: str) -> dict[str, tuple[Any, ...]]:
+        """The sample's inputs of the spec's layers, checked: (vertices, offsets) for polygons and
+        polylines, (poses,) for history; in the sample's frame (the pose is applied in C++)."""
+        found: dict[str, tuple[Any, ...]] = {}
+        for layer_name, lay in self._layers.items():
+            value = sample.get(layer_name)
+            if value is None:
                 continue
-            where = f"{name}[{layer!r}]"
-            if layer == "history":
-                poses = _points(sample[layer], where, allow_yaw=True)
-                found[layer] = poses if pose_xyz is None else world_points_to_ego(poses, pose_xyz)
+            where = f"{name}[{layer_name!r}]"
+            if lay.kind == "history":
+                found[layer_name] = (_points(value, where, allow_yaw=True),)
                 continue
-            items = sample[layer]
-            if isinstance(items, np.ndarray) and items.ndim == 3:
-                items = list(items)
-            if isinstance(items, (str, bytes, Mapping)) or not isinstance(items, (Sequence, np.ndarray)):
-                raise TypeError(f"{where}: expected a list of (M, 2) vertex arrays")
-            pts = [_points(p, f"{where}[{k}]") for k, p in enumerate(items)]
-            if pose_xyz is not None:
-                pts = [world_points_to_ego(p, pose_xyz) for p in pts]
-            if pts:
-                found[layer] = pts
+            vertices, offsets = _ragged(value, where)
+            if len(offsets) > 1:
+                found[layer_name] = (vertices, offsets)
         return found
 
     @staticmethod
@@ -644,10 +865,53 @@ class PlanView:
         return heading
 
 
+class _Frame:
+    """A sample's boxes in its own frame, their channels, its ego pose (None: the ego frame) and the
+    view's heading."""
+
+    __slots__ = ("boxes", "channels", "pose", "heading")
+
+    def __init__(
+        self,
+        boxes: npt.NDArray[np.float64],
+        channels: npt.NDArray[np.int64],
+        pose: tuple[float, float, float] | None,
+        heading: float,
+    ) -> None:
+        self.boxes = boxes
+        self.channels = channels
+        self.pose = pose
+        self.heading = heading
+
+    def ego_frame_boxes(self) -> npt.NDArray[np.float64]:
+        """The boxes in the ego frame (computed in numpy; rendering applies the pose in C++)."""
+        return self.boxes if self.pose is None else world_to_ego(self.boxes, self.pose)
+
+
+def _boxes(value: object, where: str) -> npt.NDArray[np.float64]:
+    """An (N, 5) float64 array of finite boxes with length and width > 0."""
+    try:
+        boxes = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{where}: expected an (N, 5) array of numbers") from None
+    if boxes.ndim == 1 and boxes.shape[0] == 0:
+        boxes = boxes.reshape(0, 5)
+    if boxes.ndim != 2 or boxes.shape[1] != 5:
+        raise ValueError(f"{where}: expected shape (N, 5) of (x, y, yaw, length, width), got {boxes.shape}")
+    if len(boxes) and not (np.isfinite(boxes.sum()) and boxes[:, 3:].min() > 0):  # one pass when valid
+        bad = ~np.isfinite(boxes).all(axis=1)
+        if bad.any():
+            raise ValueError(f"{where}: row {int(np.argmax(bad))} is not finite")
+        bad = ~((boxes[:, 3] > 0) & (boxes[:, 4] > 0))
+        if bad.any():
+            raise ValueError(f"{where}: row {int(np.argmax(bad))}: length and width must be > 0")
+    return boxes
+
+
 def _points(value: object, where: str, allow_yaw: bool = False) -> npt.NDArray[np.float64]:
     """An (M, 2) float64 array of finite (X, Y); (M, 3) poses lose their yaw when allow_yaw."""
     try:
-        arr = np.array(value, dtype=np.float64)
+        arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
         raise TypeError(f"{where}: expected an (M, 2) array of numbers") from None
     if allow_yaw and arr.ndim == 2 and arr.shape[1] == 3:
@@ -657,38 +921,91 @@ def _points(value: object, where: str, allow_yaw: bool = False) -> npt.NDArray[n
         raise ValueError(f"{where}: expected shape {shape}, got {arr.shape}")
     if allow_yaw and len(arr) == 0:
         raise ValueError(f"{where}: expected at least one pose")
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{where}: vertex {int(np.argmax(~np.isfinite(arr).all(axis=1)))} is not finite")
+    _check_vertices(arr, where)
     return arr
 
 
-def _layer_config(layer: str, cfg: object) -> dict[str, Any] | None:
-    """The options of a layer (defaults filled in), or None when it is off."""
+def _check_vertices(arr: npt.NDArray[np.float64], where: str) -> None:
+    """Refuses non-finite vertices and vertices too far to draw, before anything is drawn."""
+    if len(arr) == 0 or np.abs(arr).max() <= _MAX_COORDINATE:  # False for NaN too
+        return
+    ok = np.abs(arr) <= _MAX_COORDINATE
+    if not ok.all():
+        i = int(np.argmax(~ok.all(axis=1)))
+        what = "is not finite" if not np.isfinite(arr[i]).all() else "is too far from the origin"
+        raise ValueError(f"{where}: vertex {i} {what}")
+
+
+def _ragged(value: object, where: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """Flat (M, 2) float64 vertices and (P + 1,) int64 offsets of a polygon or polyline layer input:
+    {"vertices", "offsets"}, a list of (M_i, 2) arrays or a (P, M, 2) array."""
+    if isinstance(value, Mapping):
+        return _ragged_dict(value, where)
+    if isinstance(value, np.ndarray) and value.ndim == 3:
+        if value.shape[2] != 2:
+            raise ValueError(f"{where}: expected shape (P, M, 2), got {value.shape}")
+        p, m = value.shape[0], value.shape[1]
+        vertices = np.ascontiguousarray(value.reshape(p * m, 2), dtype=np.float64)
+        _check_vertices(vertices, where)
+        return vertices, np.arange(p + 1, dtype=np.int64) * m
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise TypeError(
+            f"{where}: expected a list of (M, 2) vertex arrays or {{'vertices': (M, 2), 'offsets': (P + 1,)}}"
+        )
+    pieces = [_points(p, f"{where}[{k}]") for k, p in enumerate(value)]
+    offsets = np.zeros(len(pieces) + 1, np.int64)
+    np.cumsum([len(p) for p in pieces], out=offsets[1:])
+    vertices = np.concatenate(pieces) if pieces else np.zeros((0, 2))
+    return vertices, offsets
+
+
+def _ragged_dict(
+    value: Mapping[str, Any], where: str
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    unknown = [k for k in value if k not in ("vertices", "offsets")]
+    if unknown or "vertices" not in value or "offsets" not in value:
+        raise ValueError(
+            f"{where}: expected a dict with exactly 'vertices' and 'offsets', got keys {list(value)}"
+        )
+    vertices = _points(value["vertices"], f"{where}['vertices']")
+    try:
+        offsets = np.asarray(value["offsets"])
+    except (TypeError, ValueError):
+        raise TypeError(f"{where}['offsets']: expected a (P + 1,) integer array") from None
+    if offsets.dtype.kind not in "iu" or offsets.ndim != 1 or len(offsets) == 0:
+        raise TypeError(
+            f"{where}['offsets']: expected a (P + 1,) integer array, got {offsets.dtype} {offsets.shape}"
+        )
+    offsets = offsets.astype(np.int64, copy=False)
+    if offsets[0] != 0 or offsets[-1] != len(vertices):
+        raise ValueError(
+            f"{where}['offsets']: must start at 0 and end at the number of vertices ({len(vertices)}), "
+            f"got {int(offsets[0])} .. {int(offsets[-1])}"
+        )
+    if (offsets[1:] < offsets[:-1]).any():
+        raise ValueError(f"{where}['offsets']: must be non-decreasing")
+    return vertices, offsets
+
+
+def _legacy_layer(key: str, cfg: object) -> Layer | None:
+    """The layer of a legacy keyword (map_polygons, map_polylines, history), or None when it is off."""
     if cfg is None or cfg is False:
         return None
     if cfg is True:
         cfg = {}
     if not isinstance(cfg, Mapping):
-        raise TypeError(f"{layer}: expected None, True or a dict of options, got {type(cfg).__name__}")
-    options = dict(_LAYER_OPTIONS[layer])
-    unknown = [k for k in cfg if k not in options]
+        raise TypeError(f"{key}: expected None, True or a dict of options, got {type(cfg).__name__}")
+    options = dict(_LEGACY_OPTIONS[key])
+    unknown = [k for k in cfg if k not in options or k == "kind"]
     if unknown:
-        raise ValueError(f"{layer}: unknown option(s) {unknown}; expected some of {list(options)}")
+        raise ValueError(
+            f"{key}: unknown option(s) {unknown}; expected some of {[k for k in options if k != 'kind']}"
+        )
     options.update(cfg)
-    if not isinstance(options["channel"], str) or not options["channel"]:
-        raise TypeError(f"{layer}: 'channel' must be a non-empty str, got {options['channel']!r}")
-    if "thickness" in options:
-        t = options["thickness"]
-        if isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating)):
-            raise TypeError(f"{layer}: 'thickness' must be a number (metres), got {t!r}")
-        if not (math.isfinite(float(t)) and float(t) > 0):
-            raise ValueError(f"{layer}: 'thickness' must be finite and > 0, got {t!r}")
-        options["thickness"] = float(t)
-    if "fade" in options:
-        if not isinstance(options["fade"], (bool, np.bool_)):
-            raise TypeError(f"{layer}: 'fade' must be a bool, got {options['fade']!r}")
-        options["fade"] = bool(options["fade"])
-    return options
+    try:
+        return Layer(name=key, **options)
+    except (TypeError, ValueError) as e:  # name the keyword, as the user wrote it
+        raise type(e)(str(e).replace(f"layer {key!r}", key)) from None
 
 
 def _from_dict(d: Mapping[str, Any]) -> PlanView:

@@ -269,7 +269,7 @@ def test_to_dict_is_json_and_round_trips():
     spec = pv.PlanView(pv.PlanGrid((64, 48), (-8, 8), (0, 20)), view="north", ego_marker=True, dtype="uint8")
     d = spec.to_dict()
     assert d == {
-        "version": 1,
+        "version": 2,
         "grid": {"size": [64, 48], "x_range": [-8.0, 8.0], "y_range": [0.0, 20.0]},
         "classes": {"vehicle": 0, "pedestrian": 1},
         "view": "north",
@@ -291,7 +291,7 @@ def test_to_dict_is_json_and_round_trips():
         ({"version": 1, "colour": "red"}, "unknown key.*colour"),
         ({"version": 1, "grid": {"size": [8, 8], "origin": [0, 0]}}, "grid: unknown key.*origin"),
         ({"grid": {"size": [8, 8]}}, "version"),
-        ({"version": 2}, "version: unsupported"),
+        ({"version": 3}, "version: unsupported"),
         ({"version": 1, "view": "south"}, "view"),
         ({"version": 1, "mode": "fuzzy"}, "mode"),
         ({"version": 1, "combine": "min"}, "combine"),
