@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Union
 
@@ -17,6 +18,25 @@ DEFAULT_PALETTE = np.array([[40, 200, 60], [60, 110, 255], [230, 40, 40]], np.ui
 MAP_GREY = np.array([150, 150, 150], np.uint8)
 #: The default background: a dark grey.
 BACKGROUND = np.array([24, 24, 24], np.uint8)
+
+#: Colours by channel name, used by :meth:`planview.PlanView.colorize` (a channel shared by several
+#: classes, "pedestrian/cyclist", takes its first name's colour).
+NAMED_COLOURS: dict[str, tuple[int, int, int]] = {
+    "vehicle": (40, 200, 60),
+    "pedestrian": (60, 110, 255),
+    "cyclist": (255, 170, 30),
+    "ego": (230, 40, 40),
+    "drivable_area": (70, 72, 82),
+    "map": (150, 150, 150),
+    "crosswalk": (190, 190, 200),
+    "lane_boundary": (235, 215, 80),
+    "lane_centerline": (140, 110, 190),
+    "history": (255, 110, 210),
+}
+#: Colours of class channels whose names are not in :data:`NAMED_COLOURS`, in turn.
+CLASS_COLOURS = ((40, 200, 60), (60, 110, 255), (255, 170, 30), (0, 200, 200), (200, 60, 200), (160, 120, 60))
+#: Colours of layer channels whose names are not in :data:`NAMED_COLOURS`, in turn.
+LAYER_COLOURS = ((90, 90, 100), (150, 150, 150), (120, 150, 120), (160, 130, 100), (110, 130, 170))
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -34,7 +54,10 @@ def _palette(palette: npt.ArrayLike | None, channels: int) -> np.ndarray:
 
 
 def colorize(
-    img: npt.ArrayLike, palette: npt.ArrayLike | None = None, background: npt.ArrayLike = BACKGROUND
+    img: npt.ArrayLike,
+    palette: npt.ArrayLike | None = None,
+    background: npt.ArrayLike = BACKGROUND,
+    order: Sequence[int] | None = None,
 ) -> np.ndarray:
     """A (C, H, W) plan view as an (H, W, 3) uint8 RGB picture.
 
@@ -47,7 +70,11 @@ def colorize(
     palette: (K, 3) colours in [0, 255] with K >= C; the default (:data:`DEFAULT_PALETTE`) paints
     channel 0 (vehicles) green, 1 (pedestrians) blue, 2 (the ego) red and every channel from 3 on
     (map layers) in :data:`MAP_GREY`. background: an RGB colour, :data:`BACKGROUND` by default.
-    Raises ValueError for an image that is not 3-D or not numeric, or a bad palette or background.
+    order: the channels to paint, first (bottom) to last (top); default 0, 1, ..., C - 1. Channels
+    left out are not painted. :meth:`planview.PlanView.colorize` uses it to paint map layers under
+    the objects whatever their channel index.
+    Raises ValueError for an image that is not 3-D or not numeric, or a bad palette, background or
+    order.
     """
     arr = np.asarray(img)
     if arr.ndim != 3:
@@ -58,12 +85,33 @@ def colorize(
     if bg.shape != (3,) or not ((bg >= 0) & (bg <= 255)).all():
         raise ValueError("background: expected an RGB colour of three numbers in [0, 255]")
     pal = _palette(palette, arr.shape[0])
-    rgb = np.empty(arr.shape[1:] + (3,), np.float64)
+    channels = range(arr.shape[0]) if order is None else _order(order, arr.shape[0])
+    rgb = np.empty((arr.shape[1] * arr.shape[2], 3), np.float64)
     rgb[...] = bg
-    for c in range(arr.shape[0]):
-        a = np.nan_to_num(np.clip(arr[c].astype(np.float64), 0.0, 1.0), nan=0.0)[..., None]
-        rgb = (1.0 - a) * rgb + a * pal[c]
-    return np.rint(rgb).astype(np.uint8)
+    for c in channels:
+        # Only the pixels the channel touches: elsewhere a = 0 leaves rgb exactly as it is.
+        plane = arr[c].reshape(-1)
+        touched = np.flatnonzero(plane > 0)  # NaN and values <= 0 blend nothing
+        if touched.size == 0:
+            continue
+        a = np.minimum(plane[touched].astype(np.float64), 1.0)[:, None]
+        rgb[touched] = (1.0 - a) * rgb[touched] + a * pal[c]
+    return np.rint(rgb).astype(np.uint8).reshape(arr.shape[1], arr.shape[2], 3)
+
+
+def _order(order: Sequence[int], channels: int) -> list[int]:
+    if isinstance(order, (str, bytes)):
+        raise TypeError("order: expected a sequence of channel indices")
+    out = []
+    for c in order:
+        if isinstance(c, (bool, np.bool_)) or not isinstance(c, (int, np.integer)):
+            raise TypeError(f"order: expected channel indices, got {c!r}")
+        if not 0 <= c < channels:
+            raise ValueError(f"order: channel {c} is outside [0, {channels})")
+        out.append(int(c))
+    if len(set(out)) != len(out):
+        raise ValueError("order: a channel appears twice")
+    return out
 
 
 def save_png(path: PathLike, rgb: npt.ArrayLike) -> None:
