@@ -66,6 +66,8 @@ __all__ = [
     "read_map",
     "read_scenario",
     "read_sensor_log",
+    "spec",
+    "SPEC_CHANNELS",
     "split_ragged",
 ]
 
@@ -967,3 +969,75 @@ def read_sensor_log(log_dir: PathLike, classes: Mapping[str, str | None] | None 
     map_path = _only_json_in(path / "map")
     vector_map = None if map_path is None else _load_map(map_path, "log_dir")
     return SensorLog(annotations, starts, timestamps, _read_only(poses.pose), vector_map, path)
+
+
+#: The channels of :func:`spec`, in order (its ``channel_names``).
+SPEC_CHANNELS = (
+    "vehicle",
+    "pedestrian/cyclist",
+    "ego",
+    "drivable_area",
+    "crosswalk",
+    "lane_boundary",
+    "history",
+)
+
+
+def spec(
+    grid: Any = None,
+    mode: str = "binary",
+    dtype: npt.DTypeLike = np.uint8,
+    view: str = "travel",
+    lane_centerlines: bool = False,
+    lane_thickness: float = 0.2,
+    history_thickness: float = 0.5,
+) -> Any:
+    """A ready :class:`planview.PlanView` for the samples of :func:`read_scenario` and
+    :func:`read_sensor_log`.
+
+    Channels (:data:`SPEC_CHANNELS`): vehicles; pedestrians and cyclists; the ego's own box
+    (4.5 m x 1.9 m); the drivable area (polygons); pedestrian crossings (polygons); lane boundaries
+    (polylines, ``lane_thickness`` metres); the ego's history (``history_thickness`` metres, fading
+    with age in float outputs and in coverage mode, solid in binary uint8). ``lane_centerlines=True``
+    adds a "lane_centerline" channel before the history (samples then need
+    ``sample(..., lane_centerlines=True)``).
+
+    grid: a :class:`planview.PlanGrid`; default 512 x 512 px over 64 m x 64 m centred on the ego
+    (X and Y in [-32, 32)), which suits both views. mode: "binary" or "coverage" (where map tiles
+    that share an edge add up without a seam). dtype: uint8 (default), bool (binary only), float32
+    or float64. view: "travel" (the ego heads up) or "north" (north up, from the sample's
+    ``"ego_pose"``).
+
+    Example::
+
+        import planview as pv
+        from planview import av2
+
+        scenario = av2.read_scenario("scenario_<id>.parquet")
+        spec = av2.spec()
+        img = spec(scenario.sample(49))        # (7, 512, 512) uint8
+        rgb = spec.colorize(img)               # map under the objects
+    """
+    from ._core import PlanGrid
+    from .spec import Layer, PlanView
+
+    if grid is None:
+        grid = PlanGrid(x_range=(-32.0, 32.0), y_range=(-32.0, 32.0))
+    fade = mode == "coverage" or np.dtype(dtype).kind == "f"
+    layers = [
+        Layer("drivable_area", "polygons"),
+        Layer("crosswalk", "polygons"),
+        Layer("lane_boundary", "polylines", thickness=lane_thickness),
+    ]
+    if lane_centerlines:
+        layers.append(Layer("lane_centerline", "polylines", thickness=lane_thickness))
+    layers.append(Layer("history", "history", thickness=history_thickness, fade=fade))
+    return PlanView(
+        grid,
+        classes={"vehicle": 0, "pedestrian": 1, "cyclist": 1},
+        view=view,
+        ego_marker=True,
+        mode=mode,
+        dtype=dtype,
+        layers=layers,
+    )
