@@ -3,7 +3,7 @@
     python docs/make_av2_figure.py     # writes docs/figures/av2.png
 
 Frame 60 of the sensor-dataset log in tests/data/av2/ (real annotated cuboids, the ego heading
-north-west), read with planview.av2.read_sensor_log and drawn by planview.av2.spec in coverage mode
+south-east), read with planview.av2.read_sensor_log and drawn by planview.av2.spec in coverage mode
 (float32, 512 x 512 px over 64 m x 64 m centred on the ego), colorized by channel name: drivable area,
 crosswalks, lane boundaries and the fading history under the vehicles, pedestrians and cyclists and
 the ego (red).
