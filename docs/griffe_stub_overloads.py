@@ -4,8 +4,9 @@ planview._core is a compiled module; griffe reads its stub, python/planview/_cor
 stub declares the vectorized functions (``wrap_angle``, ``render``, ``Camera.plan_position``, ...)
 only as ``@overload`` variants, with the docstring on the first one. Griffe attaches overloads to an
 implementation, and a stub has none, so these functions would be missing from the reference. This
-extension turns each such group into one function: the signature and docstring of its first
-documented variant, the variants as its overloads.
+extension turns each such group into one function: the docstring of its first documented variant,
+a signature that every variant fits (each parameter positional when any variant takes it so, with
+the first default any variant gives it), and the variants as its overloads.
 """
 
 from __future__ import annotations
@@ -34,11 +35,25 @@ def _adopt_overloads(parent: griffe.Module | griffe.Class) -> None:
             name,
             lineno=documented.lineno,
             endlineno=documented.endlineno,
-            parameters=documented.parameters,
-            returns=documented.returns,
+            parameters=_common_parameters(variants),
             docstring=documented.docstring,
             parent=parent,
         )
         function.overloads = variants
         parent.set_member(name, function)
         del parent.overloads[name]
+
+
+def _common_parameters(variants: list[griffe.Function]) -> griffe.Parameters:
+    """The parameters of the longest variant, each as general as the variants allow."""
+    longest = max(variants, key=lambda f: len(f.parameters))
+    parameters = []
+    for parameter in longest.parameters:
+        forms = [f.parameters[parameter.name] for f in variants if parameter.name in f.parameters]
+        kinds = {form.kind for form in forms}
+        kind = griffe.ParameterKind.positional_or_keyword
+        if kind not in kinds:
+            kind = parameter.kind
+        default = next((form.default for form in forms if form.default is not None), None)
+        parameters.append(griffe.Parameter(parameter.name, kind=kind, default=default))
+    return griffe.Parameters(*parameters)
