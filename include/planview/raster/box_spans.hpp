@@ -95,29 +95,20 @@ struct GridSetup {
         height(g.height) {}
 };
 
-/// Sets up the span stage for box (x, y, yaw, length, width) on a grid. A box wholly
-/// outside the grid costs O(1) and comes back empty; one parallel to the rows costs
-/// O(its rows) more to apply the row rule exactly. Never inlined, so that every
-/// kernel calls the same compiled code (and the same sin and cos).
+/// The span stage of a box centred on (x, y) with half sizes hw (width) and hl (length),
+/// heading given by its sine and cosine: setup_box_spans after its bounding circle check
+/// and its trigonometry.
 template <typename T>
-PLANVIEW_NOINLINE BoxSpans<T> setup_box_spans(const Box<T>& box, const GridSetup<T>& g) {
+PLANVIEW_ALWAYS_INLINE BoxSpans<T> box_spans_oriented(T x, T y, T hw, T hl, T sn, T cs, const GridSetup<T>& g) {
   BoxSpans<T> s;
   s.columns = g.columns;
-  const T hw = box.width / T(2), hl = box.length / T(2);
-  // Before any trigonometry: a box whose bounding circle (radius <= hw + hl) misses
-  // the grid is empty.
-  const T radius = hw + hl;
-  if (!(box.x + radius >= g.x0 && box.x - radius <= g.x1 && box.y + radius >= g.y0 && box.y - radius <= g.y1)) return s;
-  T sn, cs;
-  fast_sincos(box.yaw, sn, cs);
-
   // Conservative row range from the box's extent in Y (one spare row each side).
   const T extent_y = std::abs(sn) * hw + std::abs(cs) * hl;
   const T extent_x = std::abs(cs) * hw + std::abs(sn) * hl;
-  if (!(box.x + extent_x >= g.x0 && box.x - extent_x <= g.x1 && box.y + extent_y >= g.y0 && box.y - extent_y <= g.y1))
+  if (!(x + extent_x >= g.x0 && x - extent_x <= g.x1 && y + extent_y >= g.y0 && y - extent_y <= g.y1))
     return s;  // wholly outside (or NaN): empty
-  const T row_top = (g.y1 - (box.y + extent_y)) * g.inv_sy - T(0.5);
-  const T row_bottom = (g.y1 - (box.y - extent_y)) * g.inv_sy - T(0.5);
+  const T row_top = (g.y1 - (y + extent_y)) * g.inv_sy - T(0.5);
+  const T row_bottom = (g.y1 - (y - extent_y)) * g.inv_sy - T(0.5);
   // Clamped to [0, H] first, so the conversions cannot overflow.
   const T top = row_top > T(0) ? (row_top < g.rows ? row_top : g.rows) : T(0);
   const T bottom = row_bottom > T(0) ? (row_bottom < g.rows ? row_bottom : g.rows) : T(0);
@@ -128,8 +119,8 @@ PLANVIEW_NOINLINE BoxSpans<T> setup_box_spans(const Box<T>& box, const GridSetup
 
   // Slab k: value A c + B r + C at pixel centre (r, c), bounded by +-half.
   const T ux[2] = {cs, -sn}, uy[2] = {sn, cs}, half[2] = {hw, hl};
-  const T cx0 = g.col0_x - box.x;  // box-relative plan X of column 0's centres
-  const T cy0 = g.row0_y - box.y;  // box-relative plan Y of row 0's centres
+  const T cx0 = g.col0_x - x;  // box-relative plan X of column 0's centres
+  const T cy0 = g.row0_y - y;  // box-relative plan Y of row 0's centres
   for (int k = 0; k < 2; ++k) {
     const T a = ux[k] * g.sx;
     const T b = -uy[k] * g.sy;
@@ -162,6 +153,39 @@ PLANVIEW_NOINLINE BoxSpans<T> setup_box_spans(const Box<T>& box, const GridSetup
     s.right[k] = a > T(0) ? lim_pos : lim_neg;
   }
   return s;
+}
+
+/// Sets up the span stage for box (x, y, yaw, length, width) on a grid. A box wholly
+/// outside the grid costs O(1) and comes back empty; one parallel to the rows costs
+/// O(its rows) more to apply the row rule exactly. Never inlined, so that every
+/// kernel calls the same compiled code (and the same sin and cos).
+template <typename T>
+PLANVIEW_NOINLINE BoxSpans<T> setup_box_spans(const Box<T>& box, const GridSetup<T>& g) {
+  const T hw = box.width / T(2), hl = box.length / T(2);
+  // Before any trigonometry: a box whose bounding circle (radius <= hw + hl) misses
+  // the grid is empty.
+  const T radius = hw + hl;
+  if (!(box.x + radius >= g.x0 && box.x - radius <= g.x1 && box.y + radius >= g.y0 && box.y - radius <= g.y1)) {
+    BoxSpans<T> s;
+    s.columns = g.columns;
+    return s;
+  }
+  T sn, cs;
+  fast_sincos(box.yaw, sn, cs);
+  return box_spans_oriented(box.x, box.y, hw, hl, sn, cs, g);
+}
+
+/// setup_box_spans for a box given by its centre, half sizes and the sine and cosine of
+/// its yaw, for callers that have those without the angle (a polyline's segments).
+template <typename T>
+PLANVIEW_NOINLINE BoxSpans<T> setup_box_spans_oriented(T x, T y, T hw, T hl, T sn, T cs, const GridSetup<T>& g) {
+  const T radius = hw + hl;
+  if (!(x + radius >= g.x0 && x - radius <= g.x1 && y + radius >= g.y0 && y - radius <= g.y1)) {
+    BoxSpans<T> s;
+    s.columns = g.columns;
+    return s;
+  }
+  return box_spans_oriented(x, y, hw, hl, sn, cs, g);
 }
 
 /// setup_box_spans for a single box and grid (computes the grid constants).

@@ -115,8 +115,21 @@ const T* layer_points(const T* xy_m2, const std::int64_t* offsets, std::size_t c
   }
   const double x0 = double(grid.x0), y1 = double(grid.y1);
   const double sx = (double(grid.x1) - x0) / double(grid.width), sy = (y1 - double(grid.y0)) / double(grid.height);
+  auto near = [&](double x, double y) { return std::isfinite((x - x0) / sx) && std::isfinite((y1 - y) / sy); };
+  // The extremes first (the pixel coordinates are monotone in X and Y): one vertex at a time
+  // only to name one that is too far.
+  double lo_x = 0, hi_x = 0, lo_y = 0, hi_y = 0, nan_probe = 0;  // x * 0 is NaN for NaN and infinities
+  for (std::int64_t k = 0; k < m; ++k) {
+    const double x = double(points[2 * k]), y = double(points[2 * k + 1]);
+    lo_x = k == 0 || x < lo_x ? x : lo_x;
+    hi_x = k == 0 || x > hi_x ? x : hi_x;
+    lo_y = k == 0 || y < lo_y ? y : lo_y;
+    hi_y = k == 0 || y > hi_y ? y : hi_y;
+    nan_probe += x * 0 + y * 0;
+  }
+  if (m == 0 || (nan_probe == 0 && near(lo_x, lo_y) && near(hi_x, hi_y))) return points;
   for (std::int64_t k = 0; k < m; ++k)
-    if (!std::isfinite((double(points[2 * k]) - x0) / sx) || !std::isfinite((y1 - double(points[2 * k + 1])) / sy))
+    if (!near(double(points[2 * k]), double(points[2 * k + 1])))
       throw std::invalid_argument(layer_vertex_name(offsets, count, k, name) + " is too far from the grid");
   return points;
 }
@@ -133,7 +146,7 @@ void check_layer_segments(const T* points, const std::int64_t* offsets, std::siz
   for (std::size_t i = 0; i < count; ++i)
     for (std::int64_t k = offsets[i]; k + 1 < offsets[i + 1]; ++k) {
       const T dx = points[2 * k + 2] - points[2 * k], dy = points[2 * k + 3] - points[2 * k + 1];
-      if (!std::isfinite(std::hypot(dx, dy) + thickness[i]))
+      if (!std::isfinite(segment_length(dx, dy) + thickness[i]))
         throw std::invalid_argument(name + "[" + std::to_string(i) + "]: segment " + std::to_string(k - offsets[i]) +
                                     " is too long for the scalar type");
     }

@@ -303,14 +303,10 @@ inline void accumulate_piece(double xa, double xb, double d, double* acc) {
 /// The polygon in a (interleaved u, v pixel units) clipped to [0, W] x [0, H], b being
 /// workspace; a polygon already inside is left as it is.
 inline void clip_to_grid(std::vector<double>& a, std::vector<double>& b, double W, double H) {
-  double lo_u = 0.0, hi_u = W, lo_v = 0.0, hi_v = H;
-  for (std::size_t i = 0; i + 1 < a.size(); i += 2) {
-    lo_u = std::min(lo_u, a[i]);
-    hi_u = std::max(hi_u, a[i]);
-    lo_v = std::min(lo_v, a[i + 1]);
-    hi_v = std::max(hi_v, a[i + 1]);
-  }
-  if (lo_u == 0.0 && hi_u == W && lo_v == 0.0 && hi_v == H) return;  // inside already
+  bool inside = true;  // false for NaN too
+  for (std::size_t i = 0; inside && i + 1 < a.size(); i += 2)
+    inside = a[i] >= 0.0 && a[i] <= W && a[i + 1] >= 0.0 && a[i + 1] <= H;
+  if (inside) return;
   clip_half_plane(a, b, 0, 0.0, -1.0);  // u >= 0
   clip_half_plane(b, a, 0, W, 1.0);     // u <= W
   clip_half_plane(a, b, 1, 0.0, -1.0);  // v >= 0

@@ -28,10 +28,15 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "planview/box.hpp"
 #include "planview/detail/config.hpp"
@@ -64,14 +69,52 @@ void check_polyline_args(const T* xy_m2, std::size_t m, T thickness, const PlanG
 
 namespace detail {
 
+#if defined(__SSE2__)
+/// max_span for spans of at most 16 one-byte pixels that start 16 or more before the
+/// row's end: 16 bytes are read, the span's composited and all written back, with no
+/// branch on the span's length (which changes row by row along a slanted line and would
+/// mispredict).
+template <typename Out>
+PLANVIEW_ALWAYS_INLINE void max_span16(Out* row, std::int64_t begin, std::int64_t end, Out value) {
+  static_assert(sizeof(Out) == 1, "one-byte pixels");
+  unsigned char v;
+  std::memcpy(&v, &value, 1);
+  const std::int64_t n = end > begin ? end - begin : 0;  // in [0, 16]
+  const __m128i lanes = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m128i in_span = _mm_cmplt_epi8(lanes, _mm_set1_epi8(static_cast<char>(n)));
+  __m128i* p = reinterpret_cast<__m128i*>(row + begin);
+  const __m128i old = _mm_loadu_si128(p);
+  const __m128i grown = _mm_max_epu8(old, _mm_set1_epi8(static_cast<char>(v)));
+  _mm_storeu_si128(p, _mm_or_si128(_mm_and_si128(in_span, grown), _mm_andnot_si128(in_span, old)));
+}
+#endif
+
 /// Draws one set-up box into channel with max compositing.
 template <typename T, typename Out>
 void max_box(const BoxSpans<T>& s, Out* channel, std::int64_t width, Out value) {
   for (std::int64_t r = s.row_begin; r < s.row_end; ++r) {
     std::int64_t begin, end;
     s.row_span(r, begin, end);
+#if defined(__SSE2__)
+    if constexpr (sizeof(Out) == 1) {
+      if (end - begin <= 16 && begin + 16 <= width) {
+        max_span16(channel + r * width, begin, end, value);
+        continue;
+      }
+    }
+#endif
     max_span(channel + r * width, begin, end, value);
   }
+}
+
+/// The length of (dx, dy): the square root of the squares, or hypot where they could
+/// overflow or underflow (hypot is several times slower).
+template <typename T>
+T segment_length(T dx, T dy) {
+  const T len = std::sqrt(dx * dx + dy * dy);
+  const T tiny = std::sqrt(std::numeric_limits<T>::min()) * T(16),
+          huge = std::sqrt(std::numeric_limits<T>::max()) / T(16);
+  return len > tiny && len < huge ? len : std::hypot(dx, dy);
 }
 
 /// draw_polyline after its checks; values may be null (then every segment gets value).
@@ -85,14 +128,20 @@ void draw_polyline_unchecked(const T* xy_m2, std::size_t m, T thickness, const G
     const T dx = x1 - x0, dy = y1 - y0;
     if (dx == T(0) && dy == T(0)) continue;
     any = true;
-    // The box's length axis is R(yaw) (0, 1) = (-sin yaw, cos yaw): along (dx, dy). Axis-aligned
-    // segments take yaw 0 exactly (length and width swapped for a horizontal one), so that their
-    // edges are exactly axis-aligned and ties follow the top-left rule exactly.
+    // The box's length axis is R(yaw) (0, 1) = (-sin yaw, cos yaw): along (dx, dy), so the
+    // heading is (sin, cos) = (-dx, dy) / length, without an angle. Axis-aligned segments take
+    // yaw 0 exactly (length and width swapped for a horizontal one), so that their edges are
+    // exactly axis-aligned and ties follow the top-left rule exactly.
     const T cx = x0 + dx / T(2), cy = y0 + dy / T(2);
-    const Box<T> box = dx == T(0)   ? Box<T>{cx, cy, T(0), std::abs(dy) + thickness, thickness}
-                       : dy == T(0) ? Box<T>{cx, cy, T(0), thickness, std::abs(dx) + thickness}
-                                    : Box<T>{cx, cy, std::atan2(-dx, dy), std::hypot(dx, dy) + thickness, thickness};
-    const BoxSpans<T> s = setup_box_spans(box, g);
+    BoxSpans<T> s;
+    if (dx == T(0) || dy == T(0)) {
+      s = setup_box_spans(dx == T(0) ? Box<T>{cx, cy, T(0), std::abs(dy) + thickness, thickness}
+                                     : Box<T>{cx, cy, T(0), thickness, std::abs(dx) + thickness},
+                          g);
+    } else {
+      const T len = segment_length(dx, dy);
+      s = setup_box_spans_oriented(cx, cy, thickness / T(2), (len + thickness) / T(2), -dx / len, dy / len, g);
+    }
     if (s.empty()) continue;
     Out v = value;
     if (values) v = values[i] < values[i + 1] ? values[i + 1] : values[i];
@@ -151,19 +200,55 @@ void draw_polyline(const T* xy_m2, const Out* values, std::size_t m, T thickness
 
 namespace detail {
 
-/// The op of draw_coverage_rows that keeps, per pixel of one row, the largest
-/// coverage_scaled(a, value) of the rectangles drawn into it.
-template <typename Out>
-struct KeepLargestCoverage {
-  double value;
-  PLANVIEW_ALWAYS_INLINE void operator()(double& best, double a) const {
-    const double x = coverage_scaled<Out>(a, value);
-    if (best < x) best = x;
+/// The exact coverage of quad q in the pixels of row r: calls f(c, a) for every column c
+/// in [0, width) where a > 0, a clamped to 1. The same area as draw_coverage_rows (the
+/// ramp integrals of the edges' pieces, coverage_box.hpp) up to rounding: every column sums
+/// the pieces of the edges that reach the row (two along most of a thin rectangle), without
+/// sorting them into left and right ones; for the narrow rows of thin rectangles that is
+/// cheaper.
+template <typename F>
+PLANVIEW_ALWAYS_INLINE void quad_row_coverage(const CoverageQuad& q, std::int64_t r, std::int64_t width, F&& f) {
+  const double top = double(r), bottom = top + 1;
+  double umin[4], w[4], h[4], kh[4];  // the pieces of the edges that reach the row
+  int np = 0;
+  double lo_u = HUGE_VAL, hi_u = -HUGE_VAL;
+  for (int k = 0; k < 4; ++k) {
+    const int n = (k + 1) & 3;
+    const double vk = q.v[k], vn = q.v[n];
+    const bool down = vn > vk;  // corners run clockwise in (u, v): descending edges are left edges
+    const double v_lo = down ? vk : vn, v_hi = down ? vn : vk;
+    const double lo = v_lo > top ? v_lo : top, hi = v_hi < bottom ? v_hi : bottom;
+    const bool reaches = hi > lo;  // never for a horizontal edge
+    // At a corner the corner itself, so that steep edges lose nothing to the slope.
+    const double ua = lo == v_lo ? (down ? q.u[k] : q.u[n]) : q.u[k] + (lo - vk) * q.slope[k];
+    const double ub = hi == v_hi ? (down ? q.u[n] : q.u[k]) : q.u[k] + (hi - vk) * q.slope[k];
+    const double mn = ua < ub ? ua : ub, mx = ua < ub ? ub : ua;
+    umin[np] = mn;  // kept only when it reaches: written always, counted then
+    w[np] = mx - mn;
+    h[np] = down ? hi - lo : lo - hi;
+    kh[np] = q.ramp[k];
+    np += reaches ? 1 : 0;
+    lo_u = reaches && mn < lo_u ? mn : lo_u;
+    hi_u = reaches && mx > hi_u ? mx : hi_u;
   }
-  PLANVIEW_ALWAYS_INLINE void fill(double* best, std::int64_t n, double a) const {
-    for (std::int64_t i = 0; i < n; ++i) (*this)(best[i], a);
+  if (!(lo_u <= hi_u)) return;
+  const double W = double(width);
+  lo_u = lo_u > 0 ? (lo_u < W ? lo_u : W) : 0.0;
+  hi_u = hi_u > 0 ? (hi_u < W ? hi_u : W) : 0.0;
+  const std::int64_t c0 = floor_nonnegative(lo_u), c1 = ceil_nonnegative_d(hi_u);
+  auto area_left_of = [&](double x) {
+    double a = 0;
+    for (int k = 0; k < np; ++k) a += piece_ramp(x, umin[k], w[k], h[k], kh[k]);
+    return a;
+  };
+  double before = area_left_of(double(c0));
+  for (std::int64_t c = c0; c < c1; ++c) {
+    const double after = area_left_of(double(c + 1));
+    const double a = after - before;
+    if (a > 0) f(c, a < 1 ? a : 1.0);
+    before = after;
   }
-};
+}
 
 /// Adds the rectangle centred on (x, y), half sizes hw (across) and hl (along its
 /// heading (-sn, cs)), to the shapes of a coverage sweep with the given value, unless it
@@ -177,10 +262,11 @@ inline void add_coverage_rectangle(double x, double y, double hw, double hl, dou
   if (!shape.quad.empty()) scratch.shapes.push_back(shape);
 }
 
-/// Draws scratch.shapes as one: row by row, each pixel takes b, the largest
-/// coverage_scaled(a_i, value_i) over the rectangles (a_i its area fraction inside
-/// rectangle i, exact: draw_coverage_rows), and b is composited once into channel by
-/// combine. Only the columns the rectangles reach in each row are visited. Leaves
+/// Draws scratch.shapes as one: each pixel takes b, the largest coverage_scaled(a_i,
+/// value_i) over the rectangles (a_i its area fraction inside rectangle i, exact:
+/// quad_row_coverage), and b is composited once into channel by combine. Rows that one
+/// rectangle alone reaches are drawn straight into channel; where several meet (joints)
+/// each row is gathered in scratch.row_best first, over the columns they reach. Leaves
 /// scratch.row_best at -inf.
 template <typename Out>
 void sweep_coverage_shapes(const CoverageGrid& g, Out* channel, PolygonScratch& scratch, CoverageCombine combine) {
@@ -196,8 +282,8 @@ void sweep_coverage_shapes(const CoverageGrid& g, Out* channel, PolygonScratch& 
   active.clear();
   if (active.capacity() < shapes.size()) active.reserve(shapes.size());
   std::size_t next = 0;
-  CoverageRowExtents extents;
-  for (std::int64_t r = shapes.front().quad.row_begin; r < height; ++r) {
+  std::int64_t r = shapes.front().quad.row_begin;
+  while (r < height) {
     std::size_t kept = 0;
     for (std::size_t k = 0; k < active.size(); ++k)
       if (shapes[active[k]].quad.row_end > r) active[kept++] = active[k];
@@ -208,27 +294,41 @@ void sweep_coverage_shapes(const CoverageGrid& g, Out* channel, PolygonScratch& 
     }
     if (active.empty()) {
       if (next == shapes.size()) break;
-      r = shapes[next].quad.row_begin - 1;
+      r = shapes[next].quad.row_begin;
       continue;
     }
-    extents.clear();
-    for (std::size_t k : active)  // stride 0: every row of the quad lands in the one row buffer
-      draw_coverage_rows(shapes[k].quad, r, r + 1, 0, width, best, 0, r, 0, KeepLargestCoverage<Out>{shapes[k].value},
-                         &extents);
-    Out* row = channel + r * width;
-    for (int i = 0; i < extents.n; ++i)
-      for (std::int64_t c = extents.lo[i]; c < extents.hi[i]; ++c) {
-        if (best[c] == unset) continue;  // a gap, or already stored from an overlapping interval
+    // The rows up to the next rectangle's start or an active one's end share this active set.
+    std::int64_t until = next < shapes.size() ? std::min(height, shapes[next].quad.row_begin) : height;
+    for (std::size_t k : active) until = std::min(until, shapes[k].quad.row_end);
+    if (active.size() == 1) {
+      const CoverageShape& shape = shapes[active[0]];
+      for (; r < until; ++r) {
+        Out* row = channel + r * width;
+        quad_row_coverage(shape.quad, r, width, [&](std::int64_t c, double a) {
+          composite_coverage(row[c], coverage_scaled<Out>(a, shape.value), combine);
+        });
+      }
+      continue;
+    }
+    for (; r < until; ++r) {
+      std::int64_t lo = width, hi = 0;
+      for (std::size_t k : active) {
+        const double value = shapes[k].value;
+        quad_row_coverage(shapes[k].quad, r, width, [&](std::int64_t c, double a) {
+          const double x = coverage_scaled<Out>(a, value);
+          if (best[c] < x) best[c] = x;
+          lo = c < lo ? c : lo;
+          hi = c >= hi ? c + 1 : hi;
+        });
+      }
+      Out* row = channel + r * width;
+      for (std::int64_t c = lo; c < hi; ++c) {
+        if (best[c] == unset) continue;  // a column between the rectangles' parts of the row
         composite_coverage(row[c], best[c], combine);
         best[c] = unset;
       }
+    }
   }
-}
-
-/// The length of (dx, dy): sqrt of the squares, or hypot where they overflow or underflow.
-inline double segment_length(double dx, double dy) {
-  const double len = std::sqrt(dx * dx + dy * dy);
-  return len > 1e-150 && len < 1e150 ? len : std::hypot(dx, dy);
 }
 
 /// draw_polyline_coverage after its checks, on a grid with ego_heading 0.
