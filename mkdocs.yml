@@ -1,9 +1,10 @@
 # planview's documentation site. Build it from the repository root:
 #   pip install mkdocs mkdocs-material "mkdocstrings[python]"
-#   mkdocs build --strict
+#   mkdocs build --strict        # writes build/site
 site_name: planview
 site_description: Monocular plan views, fast per-class rasterization of 3D object estimates
 docs_dir: docs
+site_dir: build/site
 strict: true
 exclude_docs: |
   *.py

@@ -7,7 +7,8 @@ follows such links, mkdocs does not. These hooks put those documents on the site
   ``PROJECT_PAGES`` that exist.
 - ``on_files`` copies every repository file outside docs/ that a page links to, and those documents,
   to ``repo/<its path>`` in the site. The links of a copied page are followed too, so the images of
-  BENCHMARKS.md come along.
+  BENCHMARKS.md come along. Copied pages outside the "Project" section are left out of the
+  navigation on purpose.
 - ``on_page_markdown`` rewrites each such link to the copy; a link from a copied page back into
   docs/ goes to the page itself.
 
@@ -21,7 +22,7 @@ import re
 from pathlib import Path
 from typing import Any
 
-from mkdocs.structure.files import File, Files
+from mkdocs.structure.files import File, Files, InclusionLevel
 
 REPO = Path(__file__).resolve().parent.parent
 DOCS_DIR = "docs"
@@ -103,7 +104,11 @@ def on_files(files: Files, config: Any) -> Files:
             if path.endswith(".md"):
                 todo.append(path)
     for path in sorted(copied):
-        files.append(File.generated(config, f"{MIRROR}/{path}", abs_src_path=str(REPO / path)))
+        # Pages outside the "Project" section are linked, not listed: no warning for their absence.
+        inclusion = InclusionLevel.INCLUDED if path in PROJECT_PAGES else InclusionLevel.NOT_IN_NAV
+        files.append(
+            File.generated(config, f"{MIRROR}/{path}", abs_src_path=str(REPO / path), inclusion=inclusion)
+        )
     return files
 
 
