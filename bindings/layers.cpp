@@ -20,6 +20,7 @@
 
 #include "arguments.hpp"
 #include "common.hpp"
+#include "fastcall.hpp"
 #include "planview/detail/ids.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/layers.hpp"
@@ -71,8 +72,8 @@ ArrayD points_arg(const py::object& obj, const std::string& name, bool allow_yaw
 /// A layer's shapes in the flat layout: shape i is rows offsets[i] .. offsets[i + 1] of
 /// the (M, 2) vertices. Either views the caller's arrays or owns a packed copy of a list.
 struct Shapes {
-  ArrayD vertices_array;  // the flat (M, 2) argument, when given so
-  ArrayI64 offsets_array;
+  py::object vertices_array;            // the flat (M, 2) float64 argument, when given so (a default
+  py::object offsets_array;             // array_t would allocate an empty numpy array on every call)
   std::vector<double> packed_vertices;  // a list of arrays, packed
   std::vector<std::int64_t> packed_offsets;
   const double* xy = nullptr;
@@ -85,18 +86,24 @@ struct Shapes {
 /// number of vertices m.
 ArrayI64 offsets_arg(const py::object& obj, std::int64_t m) {
   if (obj.is_none()) throw py::type_error("offsets: expected an integer array");
-  py::array arr = py::array::ensure(obj);
-  if (!arr) {
-    PyErr_Clear();
-    throw py::type_error("offsets: expected an integer array");
+  ArrayI64 offsets = py::reinterpret_borrow<ArrayI64>(obj);  // only read when it is one (a default would allocate)
+  if (is_native_array<std::int64_t>(obj)) {                  // the common case: no conversion
+    if (offsets.ndim() != 1 || offsets.size() < 1)
+      throw py::value_error("offsets: expected shape (P + 1,) with P >= 0");
+  } else {
+    py::array arr = py::array::ensure(obj);
+    if (!arr) {
+      PyErr_Clear();
+      throw py::type_error("offsets: expected an integer array");
+    }
+    const char kind = arr.dtype().kind();
+    const bool empty_list = arr.size() == 0 && kind == 'f';  // [] arrives as float64
+    if (kind != 'i' && kind != 'u' && !empty_list)
+      throw py::type_error("offsets: expected integers, got dtype " + std::string(py::str(arr.dtype())));
+    if (arr.ndim() != 1 || arr.size() < 1) throw py::value_error("offsets: expected shape (P + 1,) with P >= 0");
+    // A uint64 above INT64_MAX wraps to a negative number here, which the order checks refuse.
+    offsets = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(arr);
   }
-  const char kind = arr.dtype().kind();
-  const bool empty_list = arr.size() == 0 && kind == 'f';  // [] arrives as float64
-  if (kind != 'i' && kind != 'u' && !empty_list)
-    throw py::type_error("offsets: expected integers, got dtype " + std::string(py::str(arr.dtype())));
-  if (arr.ndim() != 1 || arr.size() < 1) throw py::value_error("offsets: expected shape (P + 1,) with P >= 0");
-  // A uint64 above INT64_MAX wraps to a negative number here, which the order checks refuse.
-  ArrayI64 offsets = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(arr);
   const std::int64_t* o = offsets.data();
   const py::ssize_t n = offsets.size();
   if (o[0] != 0) throw py::value_error("offsets: must start at 0, got " + std::to_string(o[0]));
@@ -130,25 +137,30 @@ Shapes shapes_arg(const py::object& obj, const py::object& offsets, const char* 
     return s;
   }
   if (obj.is_none()) throw py::type_error(std::string(name) + ": expected an (M, 2) array of vertices, got None");
-  if (is_native_array<double>(obj))
-    s.vertices_array = py::reinterpret_borrow<ArrayD>(obj);  // the common case: no conversion
-  else
-    s.vertices_array = as_float64(obj, name);
-  if (s.vertices_array.ndim() == 1 && s.vertices_array.size() == 0)
-    s.vertices_array = ArrayD(std::vector<py::ssize_t>{0, 2});
-  if (s.vertices_array.ndim() != 2 || s.vertices_array.shape(1) != 2)
+  ArrayD vertices = is_native_array<double>(obj) ? py::reinterpret_borrow<ArrayD>(obj)  // no conversion
+                                                 : as_float64(obj, name);
+  if (vertices.ndim() == 1 && vertices.size() == 0) vertices = ArrayD(std::vector<py::ssize_t>{0, 2});
+  if (vertices.ndim() != 2 || vertices.shape(1) != 2)
     throw py::value_error(std::string(name) + ": expected shape (M, 2) of (X, Y) with offsets");
-  s.vertices = s.vertices_array.shape(0);
-  s.offsets_array = offsets_arg(offsets, s.vertices);
-  s.xy = s.vertices_array.data();
-  s.offsets = s.offsets_array.data();
-  s.count = static_cast<std::size_t>(s.offsets_array.size() - 1);
+  s.vertices = vertices.shape(0);
+  ArrayI64 offs = offsets_arg(offsets, s.vertices);
+  s.xy = vertices.data();
+  s.offsets = offs.data();
+  s.count = static_cast<std::size_t>(offs.size() - 1);
+  s.vertices_array = std::move(vertices);
+  s.offsets_array = std::move(offs);
   return s;
 }
 
 /// k channel ids in [0, num_classes): one integer (or 0-d integer array) for all shapes,
 /// or an integer sequence or array of k.
 std::vector<int> channels_arg(const py::object& obj, std::size_t k, int num_classes) {
+  if (PyLong_CheckExact(obj.ptr())) {  // the common case of one channel: no numpy array
+    const std::int64_t c = int_arg(obj, "channels");
+    if (c < 0 || c >= num_classes)
+      throw py::value_error("channels: id " + std::to_string(c) + " is outside [0, num_classes)");
+    return std::vector<int>(k, static_cast<int>(c));
+  }
   py::array arr = py::array::ensure(obj);
   if (obj.is_none() || !arr) {
     PyErr_Clear();
@@ -194,21 +206,13 @@ void check_value(double v, OutType kind, const std::string& name, bool coverage)
     throw py::value_error(name + ": is outside [0, 1] (uint8 in coverage mode stores round(255 * value * coverage))");
 }
 
-/// mode='binary' (false) or 'coverage' (true).
-bool coverage_arg(const py::object& mode) {
-  if (!PyUnicode_Check(mode.ptr())) throw py::type_error("mode: expected 'binary' or 'coverage'");
-  const std::string s = mode.cast<std::string>();
-  if (s == "binary") return false;
-  if (s == "coverage") return true;
-  throw py::value_error("mode: expected 'binary' or 'coverage', got " + std::string(py::repr(mode)));
-}
+/// mode='binary' (false, also when absent) or 'coverage' (true).
+bool coverage_arg(py::handle mode) { return mode && choice_arg(mode.ptr(), "mode", "binary", "coverage") == 1; }
 
-/// combine='sum' or 'max' (checked in binary mode too, where both draw the same).
-CoverageCombine combine_arg(const py::object& combine) {
-  if (!PyUnicode_Check(combine.ptr())) throw py::type_error("combine: expected 'sum' or 'max'");
-  if (PyUnicode_CompareWithASCIIString(combine.ptr(), "sum") == 0) return CoverageCombine::sum;
-  if (PyUnicode_CompareWithASCIIString(combine.ptr(), "max") == 0) return CoverageCombine::max;
-  throw py::value_error("combine: expected 'sum' or 'max', got " + std::string(py::repr(combine)));
+/// combine='sum' (also when absent) or 'max', checked in binary mode too, where both draw the same.
+CoverageCombine combine_arg(py::handle combine) {
+  if (!combine) return CoverageCombine::sum;
+  return choice_arg(combine.ptr(), "combine", "sum", "max") == 0 ? CoverageCombine::sum : CoverageCombine::max;
 }
 
 /// Coverage mode has no bool output: TypeError naming out or dtype.
@@ -254,15 +258,15 @@ void with_out(OutType kind, void* data, F&& f) {
   }
 }
 
-py::object render_polygons_py(const py::object& polygons, const py::object& channels, const py::object& grid_,
-                              const py::object& num_classes_, const py::object& value_, const py::object& out,
-                              const py::object& dtype, const py::object& mode, const py::object& combine_,
-                              const py::object& offsets, const py::object& ego_pose) {
+py::object render_polygons_py(const py::object& polygons, const py::object& channels, py::handle grid_,
+                              const py::object& num_classes_, py::handle value_, const py::object& out,
+                              const py::object& dtype, py::handle mode, py::handle combine_, const py::object& offsets,
+                              py::handle ego_pose) {
   const Shapes shapes = shapes_arg(polygons, offsets, "polygons");
   const GridD& grid = grid_arg(grid_);
   const int num_classes = num_classes_arg(num_classes_);
   const std::vector<int> ch = channels_arg(channels, shapes.count, num_classes);
-  const double value = real_arg(value_, "value");
+  const double value = value_ ? real_arg(value_, "value") : 1.0;
   const bool coverage = coverage_arg(mode);
   const CoverageCombine combine = combine_arg(combine_);
   EgoPose<double> pose;
@@ -291,6 +295,12 @@ py::object render_polygons_py(const py::object& polygons, const py::object& chan
 /// thickness: one number for all k polylines, or (k,) of them; each finite and > 0.
 std::vector<double> thickness_arg(const py::object& obj, std::size_t k) {
   if (obj.is_none() || PyBool_Check(obj.ptr())) throw py::type_error("thickness: expected a number or an array");
+  if (PyFloat_CheckExact(obj.ptr())) {  // the common case: no numpy array
+    const double x = PyFloat_AS_DOUBLE(obj.ptr());
+    if (!(x > 0.0) || !std::isfinite(x))
+      throw py::value_error("thickness: value " + std::to_string(x) + " is not finite and > 0");
+    return std::vector<double>(k, x);
+  }
   ArrayD arr = as_float64(obj, "thickness");
   std::vector<double> t(k);
   if (arr.ndim() == 0) {
@@ -342,10 +352,10 @@ std::string value_name(const Shapes& shapes, std::size_t k, bool flat) {
   return "values[" + std::to_string(i) + "][" + std::to_string(static_cast<std::int64_t>(k) - shapes.offsets[i]) + "]";
 }
 
-py::object render_polylines_py(const py::object& polylines, const py::object& channels, const py::object& grid_,
+py::object render_polylines_py(const py::object& polylines, const py::object& channels, py::handle grid_,
                                const py::object& num_classes_, const py::object& thickness_, const py::object& values_,
-                               const py::object& out, const py::object& dtype, const py::object& mode,
-                               const py::object& combine_, const py::object& offsets, const py::object& ego_pose) {
+                               const py::object& out, const py::object& dtype, py::handle mode, py::handle combine_,
+                               const py::object& offsets, py::handle ego_pose) {
   const Shapes shapes = shapes_arg(polylines, offsets, "polylines");
   const GridD& grid = grid_arg(grid_);
   const int num_classes = num_classes_arg(num_classes_);
@@ -385,18 +395,19 @@ py::object render_polylines_py(const py::object& polylines, const py::object& ch
   return std::move(result);
 }
 
-py::object render_history_py(const py::object& poses_, const py::object& grid_, const py::object& channel_,
-                             const py::object& num_classes_, const py::object& thickness_, const py::object& fade_,
-                             const py::object& out, const py::object& mode, const py::object& ego_pose) {
+py::object render_history_py(const py::object& poses_, py::handle grid_, const py::object& channel_,
+                             const py::object& num_classes_, const py::object& thickness_, py::handle fade_,
+                             const py::object& out, py::handle mode, py::handle ego_pose) {
   const ArrayD poses = points_arg(poses_, "poses", true);
   const GridD& grid = grid_arg(grid_);
   const int num_classes = num_classes_arg(num_classes_);
   const std::int64_t channel = int_arg(channel_, "channel");
   if (channel < 0 || channel >= num_classes) throw py::value_error("channel: is outside [0, num_classes)");
   const double thickness = thickness_arg(thickness_, 1)[0];
-  if (!(PyBool_Check(fade_.ptr()) || py::isinstance(fade_, py::module_::import("numpy").attr("bool_"))))
+  static const py::handle numpy_bool = py::object(py::module_::import("numpy").attr("bool_")).release();  // kept
+  if (fade_ && !(PyBool_Check(fade_.ptr()) || py::isinstance(fade_, numpy_bool)))
     throw py::type_error("fade: expected a bool");
-  const bool fade = fade_.cast<bool>();
+  const bool fade = !fade_ || fade_.cast<bool>();
   const bool coverage = coverage_arg(mode);
   EgoPose<double> pose;
   const bool posed = ego_pose_arg(ego_pose, pose);
@@ -444,94 +455,136 @@ py::object render_history_py(const py::object& poses_, const py::object& grid_, 
   return std::move(result);
 }
 
+// --- the fast calling convention (fastcall.hpp) ----------------------------------
+
+PyObject* render_polygons_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
+  return guarded([&] {
+    static const char* const names[] = {"polygons", "channels", "grid",    "num_classes", "value",   "out",
+                                        "dtype",    "mode",     "combine", "offsets",     "ego_pose"};
+    PyObject* a[11];
+    parse_arguments("render_polygons", names, 4, 11, args, nargs, kwnames, a);
+    return render_polygons_py(optional_arg(a[0]), optional_arg(a[1]), a[2], optional_arg(a[3]), a[4],
+                              optional_arg(a[5]), optional_arg(a[6]), a[7], a[8], optional_arg(a[9]), a[10]);
+  });
+}
+
+PyObject* render_polylines_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
+  return guarded([&] {
+    static const char* const names[] = {"polylines", "channels", "grid", "num_classes", "thickness", "values",
+                                        "out",       "dtype",    "mode", "combine",     "offsets",   "ego_pose"};
+    PyObject* a[12];
+    parse_arguments("render_polylines", names, 5, 12, args, nargs, kwnames, a);
+    return render_polylines_py(optional_arg(a[0]), optional_arg(a[1]), a[2], optional_arg(a[3]), optional_arg(a[4]),
+                               optional_arg(a[5]), optional_arg(a[6]), optional_arg(a[7]), a[8], a[9],
+                               optional_arg(a[10]), a[11]);
+  });
+}
+
+PyObject* render_history_fastcall(PyObject*, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
+  return guarded([&] {
+    static const char* const names[] = {"poses", "grid", "channel", "num_classes", "thickness",
+                                        "fade",  "out",  "mode",    "ego_pose"};
+    PyObject* a[9];
+    parse_arguments("render_history", names, 5, 9, args, nargs, kwnames, a);
+    return render_history_py(optional_arg(a[0]), a[1], optional_arg(a[2]), optional_arg(a[3]), optional_arg(a[4]), a[5],
+                             optional_arg(a[6]), a[7], a[8]);
+  });
+}
+
+PyMethodDef layer_methods[] = {
+    {"render_polygons", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_polygons_fastcall)),
+     METH_FASTCALL | METH_KEYWORDS,
+     "render_polygons(polygons, channels, grid, num_classes, value=1.0,"
+     " out=None, dtype=None, mode='binary', combine='sum', offsets=None, ego_pose=None)"
+     "\n--\n\n"
+     "Fill simple polygons (map layers: road areas, crosswalks) into a (num_classes, H, W) array.\n\n"
+     "polygons: a list of P (M_i, 2) arrays of plan (X, Y) vertices in metres; or, with offsets, one\n"
+     "flat (M, 2) array of all vertices (no per-polygon Python objects), polygon i being rows\n"
+     "offsets[i] .. offsets[i + 1] - 1. Convex or concave, either orientation, implicitly closed\n"
+     "(repeating the first vertex is harmless), finite.\n"
+     "offsets: None, or a (P + 1,) integer array: offsets[0] == 0, non-decreasing, offsets[-1] == M.\n"
+     "channels: (P,) integer channel ids in [0, num_classes), or one integer for every polygon.\n"
+     "grid: a PlanGrid.\n"
+     "value: the number drawn (default 1); uint8 stores round(value), which must lie in [0, 255],\n"
+     "bool stores value != 0. dtype: uint8 (the default in binary mode), bool, float32 (the\n"
+     "default in coverage mode) or float64.\n"
+     "out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype. It is\n"
+     "drawn into, NOT zeroed, so layers compose with render()'s output; it is returned. Without\n"
+     "out a zeroed array is created.\n"
+     "ego_pose: None (vertices in the ego frame), or (x, y, psi), the ego's pose in the world frame\n"
+     "of the vertices: they are taken to the ego frame, p -> R(-psi) (p - (x, y)) (as\n"
+     "world_points_to_ego), and turned by grid.ego_heading, in one rigid motion in C++.\n\n"
+     "A pixel is drawn when its centre lies inside the polygon; a centre exactly on an edge follows\n"
+     "the top-left rule (left and top edges in, right and bottom edges out), as for boxes.\n"
+     "Polygons with fewer than 3 vertices or no area draw nothing. Pixels are composited by max:\n"
+     "pixel = max(pixel, value), whatever combine says (it is still checked).\n"
+     "mode='coverage': a the exact fraction of the pixel's area inside the polygon (float32,\n"
+     "float64; uint8 stores round(255 * value * a), value in [0, 1]; bool is rejected), composited\n"
+     "by combine='sum' (the default): pixel = min(1, pixel + value * a) (uint8:\n"
+     "min(255, pixel + round(255 * value * a))), exact for polygons that tile without overlapping,\n"
+     "so polygons sharing an edge inside a pixel give the union's coverage there; it never lowers a\n"
+     "pixel (one already above 1 keeps its value). combine='max': pixel = max(pixel, value * a).\n\n"
+     "The GIL is released while drawing. Bad input raises ValueError or\n"
+     "TypeError naming the argument before anything is written."},
+    {"render_polylines", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_polylines_fastcall)),
+     METH_FASTCALL | METH_KEYWORDS,
+     "render_polylines(polylines, channels, grid, num_classes, thickness, values=None,"
+     " out=None, dtype=None, mode='binary', combine='sum', offsets=None, ego_pose=None)"
+     "\n--\n\n"
+     "Draw polylines of a given thickness (map layers: lane lines) into a (num_classes, H, W) array.\n\n"
+     "polylines: a list of P (M_i, 2) arrays of plan (X, Y) vertices in metres, finite; or, with\n"
+     "offsets, one flat (M, 2) array of all vertices, polyline i being rows offsets[i] ..\n"
+     "offsets[i + 1] - 1 (offsets as for render_polygons).\n"
+     "channels: (P,) integer channel ids in [0, num_classes), or one integer for every polyline.\n"
+     "grid: a PlanGrid.\n"
+     "thickness: the line width in metres, > 0: one number, or (P,) one per polyline.\n"
+     "values: None (every polyline drawn with 1), a list of P (M_i,) arrays, or with offsets one flat\n"
+     "(M,) array: one value per vertex, segment j of polyline i getting the larger of its two\n"
+     "vertices' values. uint8 stores round(value), which must lie in [0, 255] ([0, 1] in coverage\n"
+     "mode); bool stores value != 0.\n"
+     "dtype: uint8 (the default without values in binary mode), bool, float32 (the default with\n"
+     "values or in coverage mode) or float64. out: optional C-contiguous writable (num_classes, H, W)\n"
+     "array of a supported dtype. It is drawn into, NOT zeroed, so layers compose with render()'s\n"
+     "output; it is returned. Without out a zeroed array is created.\n"
+     "ego_pose: None, or the ego's world pose (x, y, psi), as for render_polygons.\n\n"
+     "A polyline is the union of its segments' rectangles with square caps: segment (p, q) is the\n"
+     "box of width thickness around the segment extended by thickness / 2 beyond p and q, which\n"
+     "closes every joint. A pixel is drawn when its centre lies in one (top-left rule on edges).\n"
+     "Zero-length segments are skipped; a polyline of a single point (or all points equal) draws\n"
+     "an axis-aligned square of side thickness. Pixels are composited by max, whatever combine says.\n"
+     "mode='coverage': within one polyline a pixel takes b, the largest of value * a over its\n"
+     "segments (a the exact fraction of the pixel's area inside that segment's rectangle: at a\n"
+     "joint the larger of two overlapping coverages, never their sum), and b is composited by\n"
+     "combine='sum' (the default): pixel = min(1, pixel + b) (uint8: min(255, pixel + round(255 b))),\n"
+     "so different polylines add, saturating; or combine='max': pixel = max(pixel, b). dtypes as\n"
+     "for render_polygons.\n\n"
+     "The GIL is released while drawing. Bad input raises ValueError or TypeError naming the\n"
+     "argument before anything is written."},
+    {"render_history", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&render_history_fastcall)),
+     METH_FASTCALL | METH_KEYWORDS,
+     "render_history(poses, grid, channel, num_classes, thickness, fade=True,"
+     " out=None, mode='binary', ego_pose=None)"
+     "\n--\n\n"
+     "Draw the ego's history, past poses as a polyline, into channel `channel` of a\n"
+     "(num_classes, H, W) array.\n\n"
+     "poses: (T, 2) of plan (X, Y) or (T, 3) of (X, Y, yaw) (yaw is ignored), in the ego frame, or\n"
+     "in the world frame when ego_pose (x, y, psi) is given (taken to the ego frame in C++, as for\n"
+     "render_polygons); turned by grid.ego_heading; oldest first, newest last, finite. grid: a\n"
+     "PlanGrid. channel: in [0, num_classes). thickness: the line width in metres, > 0.\n"
+     "fade=True: pose i of T gets the value (i + 1) / T, 1 at the newest decreasing linearly to\n"
+     "1 / T at the oldest, and segment i (poses i, i + 1) the value of its newer pose, (i + 2) / T;\n"
+     "a single pose draws a square with value 1. fade=False draws every segment with 1.\n"
+     "out: optional C-contiguous writable (num_classes, H, W) array (float32 or float64 when fading\n"
+     "in binary mode; uint8 and bool only with fade=False). It is drawn into, NOT zeroed, by max;\n"
+     "it is returned. Without out a zeroed float32 array is created.\n\n"
+     "The line is drawn as render_polylines draws one: square caps, centre rule, top-left rule;\n"
+     "mode='coverage' as there, composited by max (uint8 then stores round(255 * value * coverage),\n"
+     "fading included). The GIL is released while drawing. Bad input raises ValueError or\n"
+     "TypeError naming the argument before anything is written."},
+    {nullptr, nullptr, 0, nullptr}};
+
 }  // namespace
 
-void bind_layers(py::module_& m) {
-  m.def("render_polygons", &render_polygons_py, py::arg("polygons"), py::arg("channels"), py::arg("grid"),
-        py::arg("num_classes"), py::arg("value") = py::float_(1.0), py::arg("out") = py::none(),
-        py::arg("dtype") = py::none(), py::arg("mode") = "binary", py::arg("combine") = "sum",
-        py::arg("offsets") = py::none(), py::arg("ego_pose") = py::none(),
-        "Fill simple polygons (map layers: road areas, crosswalks) into a (num_classes, H, W) array.\n\n"
-        "polygons: a list of P (M_i, 2) arrays of plan (X, Y) vertices in metres; or, with offsets, one\n"
-        "flat (M, 2) array of all vertices (no per-polygon Python objects), polygon i being rows\n"
-        "offsets[i] .. offsets[i + 1] - 1. Convex or concave, either orientation, implicitly closed\n"
-        "(repeating the first vertex is harmless), finite.\n"
-        "offsets: None, or a (P + 1,) integer array: offsets[0] == 0, non-decreasing, offsets[-1] == M.\n"
-        "channels: (P,) integer channel ids in [0, num_classes), or one integer for every polygon.\n"
-        "grid: a PlanGrid.\n"
-        "value: the number drawn (default 1); uint8 stores round(value), which must lie in [0, 255],\n"
-        "bool stores value != 0. dtype: uint8 (the default in binary mode), bool, float32 (the\n"
-        "default in coverage mode) or float64.\n"
-        "out: optional C-contiguous writable (num_classes, H, W) array of a supported dtype. It is\n"
-        "drawn into, NOT zeroed, so layers compose with render()'s output; it is returned. Without\n"
-        "out a zeroed array is created.\n"
-        "ego_pose: None (vertices in the ego frame), or (x, y, psi), the ego's pose in the world frame\n"
-        "of the vertices: they are taken to the ego frame, p -> R(-psi) (p - (x, y)) (as\n"
-        "world_points_to_ego), and turned by grid.ego_heading, in one rigid motion in C++.\n\n"
-        "A pixel is drawn when its centre lies inside the polygon; a centre exactly on an edge follows\n"
-        "the top-left rule (left and top edges in, right and bottom edges out), as for boxes.\n"
-        "Polygons with fewer than 3 vertices or no area draw nothing. Pixels are composited by max:\n"
-        "pixel = max(pixel, value), whatever combine says (it is still checked).\n"
-        "mode='coverage': a the exact fraction of the pixel's area inside the polygon (float32,\n"
-        "float64; uint8 stores round(255 * value * a), value in [0, 1]; bool is rejected), composited\n"
-        "by combine='sum' (the default): pixel = min(1, pixel + value * a) (uint8:\n"
-        "min(255, pixel + round(255 * value * a))), exact for polygons that tile without overlapping,\n"
-        "so polygons sharing an edge inside a pixel give the union's coverage there; it never lowers a\n"
-        "pixel (one already above 1 keeps its value). combine='max': pixel = max(pixel, value * a).\n\n"
-        "The GIL is released while drawing. Bad input raises ValueError or\n"
-        "TypeError naming the argument before anything is written.");
-  m.def("render_polylines", &render_polylines_py, py::arg("polylines"), py::arg("channels"), py::arg("grid"),
-        py::arg("num_classes"), py::arg("thickness"), py::arg("values") = py::none(), py::arg("out") = py::none(),
-        py::arg("dtype") = py::none(), py::arg("mode") = "binary", py::arg("combine") = "sum",
-        py::arg("offsets") = py::none(), py::arg("ego_pose") = py::none(),
-        "Draw polylines of a given thickness (map layers: lane lines) into a (num_classes, H, W) array.\n\n"
-        "polylines: a list of P (M_i, 2) arrays of plan (X, Y) vertices in metres, finite; or, with\n"
-        "offsets, one flat (M, 2) array of all vertices, polyline i being rows offsets[i] ..\n"
-        "offsets[i + 1] - 1 (offsets as for render_polygons).\n"
-        "channels: (P,) integer channel ids in [0, num_classes), or one integer for every polyline.\n"
-        "grid: a PlanGrid.\n"
-        "thickness: the line width in metres, > 0: one number, or (P,) one per polyline.\n"
-        "values: None (every polyline drawn with 1), a list of P (M_i,) arrays, or with offsets one flat\n"
-        "(M,) array: one value per vertex, segment j of polyline i getting the larger of its two\n"
-        "vertices' values. uint8 stores round(value), which must lie in [0, 255] ([0, 1] in coverage\n"
-        "mode); bool stores value != 0.\n"
-        "dtype: uint8 (the default without values in binary mode), bool, float32 (the default with\n"
-        "values or in coverage mode) or float64. out: optional C-contiguous writable (num_classes, H, W)\n"
-        "array of a supported dtype. It is drawn into, NOT zeroed, so layers compose with render()'s\n"
-        "output; it is returned. Without out a zeroed array is created.\n"
-        "ego_pose: None, or the ego's world pose (x, y, psi), as for render_polygons.\n\n"
-        "A polyline is the union of its segments' rectangles with square caps: segment (p, q) is the\n"
-        "box of width thickness around the segment extended by thickness / 2 beyond p and q, which\n"
-        "closes every joint. A pixel is drawn when its centre lies in one (top-left rule on edges).\n"
-        "Zero-length segments are skipped; a polyline of a single point (or all points equal) draws\n"
-        "an axis-aligned square of side thickness. Pixels are composited by max, whatever combine says.\n"
-        "mode='coverage': within one polyline a pixel takes b, the largest of value * a over its\n"
-        "segments (a the exact fraction of the pixel's area inside that segment's rectangle: at a\n"
-        "joint the larger of two overlapping coverages, never their sum), and b is composited by\n"
-        "combine='sum' (the default): pixel = min(1, pixel + b) (uint8: min(255, pixel + round(255 b))),\n"
-        "so different polylines add, saturating; or combine='max': pixel = max(pixel, b). dtypes as\n"
-        "for render_polygons.\n\n"
-        "The GIL is released while drawing. Bad input raises ValueError or TypeError naming the\n"
-        "argument before anything is written.");
-  m.def("render_history", &render_history_py, py::arg("poses"), py::arg("grid"), py::arg("channel"),
-        py::arg("num_classes"), py::arg("thickness"), py::arg("fade") = true, py::arg("out") = py::none(),
-        py::arg("mode") = "binary", py::arg("ego_pose") = py::none(),
-        "Draw the ego's history, past poses as a polyline, into channel `channel` of a\n"
-        "(num_classes, H, W) array.\n\n"
-        "poses: (T, 2) of plan (X, Y) or (T, 3) of (X, Y, yaw) (yaw is ignored), in the ego frame, or\n"
-        "in the world frame when ego_pose (x, y, psi) is given (taken to the ego frame in C++, as for\n"
-        "render_polygons); turned by grid.ego_heading; oldest first, newest last, finite. grid: a\n"
-        "PlanGrid. channel: in [0, num_classes). thickness: the line width in metres, > 0.\n"
-        "fade=True: pose i of T gets the value (i + 1) / T, 1 at the newest decreasing linearly to\n"
-        "1 / T at the oldest, and segment i (poses i, i + 1) the value of its newer pose, (i + 2) / T;\n"
-        "a single pose draws a square with value 1. fade=False draws every segment with 1.\n"
-        "out: optional C-contiguous writable (num_classes, H, W) array (float32 or float64 when fading\n"
-        "in binary mode; uint8 and bool only with fade=False). It is drawn into, NOT zeroed, by max;\n"
-        "it is returned. Without out a zeroed float32 array is created.\n\n"
-        "The line is drawn as render_polylines draws one: square caps, centre rule, top-left rule;\n"
-        "mode='coverage' as there, composited by max (uint8 then stores round(255 * value * coverage),\n"
-        "fading included). The GIL is released while drawing. Bad input raises ValueError or\n"
-        "TypeError naming the argument before anything is written.");
-}
+void bind_layers(py::module_& m) { add_fast_methods(m, layer_methods); }
 
 }  // namespace planview::bindings
