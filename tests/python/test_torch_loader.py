@@ -355,6 +355,12 @@ def test_dataloader_options_pass_through():
     assert [b["index"].tolist() for b in batches] == [b.tolist() for b in reference]
     for batch in batches:
         check_pixels(batch, dataset)
+    by_sampler = pvt.loader(dataset, make_spec(), batch_sampler=[[0, 3], [5, 1, 2]])
+    assert len(by_sampler) == 2 and by_sampler.batch_size is None
+    batches = list(by_sampler)
+    assert [b["index"].tolist() for b in batches] == [[0, 3], [5, 1, 2]]
+    for batch in batches:
+        check_pixels(batch, dataset)
 
 
 def test_iterable_and_batched_datasets():
