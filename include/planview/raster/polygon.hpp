@@ -25,6 +25,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -325,20 +326,47 @@ PLANVIEW_ALWAYS_INLINE double coverage_scaled(double a, double v) {
 }
 
 /// Composites x = coverage_scaled(a, v) into a pixel. max: max(pixel, x). sum, the
-/// saturating sum: min(255, pixel + round(x)) for uint8, min(1, pixel + x) for floats,
-/// never lowering a pixel (one already above 1, or a negative x, leaves it as it is).
+/// saturating sum: min(255, pixel + round(x)) for uint8, min(1, pixel + x) for floats (in
+/// the output's precision), never lowering a pixel (one already above 1, or a negative x,
+/// leaves it as it is).
 template <typename Out>
 PLANVIEW_ALWAYS_INLINE void composite_coverage(Out& pixel, double x, CoverageCombine combine) {
   if constexpr (std::is_same<Out, std::uint8_t>::value) {
     const int q = static_cast<int>(std::lround(x < 0 ? 0 : (x > 255 ? 255 : x)));
     const int t = combine == CoverageCombine::sum ? pixel + q : (q > pixel ? q : pixel);
     pixel = static_cast<std::uint8_t>(t > 255 ? 255 : t);
-  } else if (combine == CoverageCombine::sum) {
-    const double t = std::min(1.0, double(pixel) + x);
-    if (double(pixel) < t) pixel = static_cast<Out>(t);
+  } else if (combine == CoverageCombine::sum) {  // in the output's precision
+    const Out t = pixel + static_cast<Out>(x) < Out(1) ? pixel + static_cast<Out>(x) : Out(1);
+    if (pixel < t) pixel = t;
   } else {
     const Out v = static_cast<Out>(x);
     if (pixel < v) pixel = v;
+  }
+}
+
+/// composite_coverage of the same x into n pixels, in loops that vectorize.
+template <typename Out>
+void composite_run(Out* pixels, std::int64_t n, double x, CoverageCombine combine) {
+  if constexpr (std::is_same<Out, std::uint8_t>::value) {
+    const int q = static_cast<int>(std::lround(x < 0 ? 0 : (x > 255 ? 255 : x)));
+    if (combine == CoverageCombine::sum) {
+      for (std::int64_t i = 0; i < n; ++i) {
+        const int t = pixels[i] + q;
+        pixels[i] = static_cast<std::uint8_t>(t > 255 ? 255 : t);
+      }
+    } else {
+      const std::uint8_t v = static_cast<std::uint8_t>(q);
+      for (std::int64_t i = 0; i < n; ++i) pixels[i] = pixels[i] < v ? v : pixels[i];
+    }
+  } else if (combine == CoverageCombine::sum) {
+    const Out v = static_cast<Out>(x);
+    for (std::int64_t i = 0; i < n; ++i) {  // as composite_coverage, storing every pixel
+      const Out t = pixels[i] + v < Out(1) ? pixels[i] + v : Out(1);
+      pixels[i] = pixels[i] < t ? t : pixels[i];
+    }
+  } else {
+    const Out v = static_cast<Out>(x);
+    for (std::int64_t i = 0; i < n; ++i) pixels[i] = pixels[i] < v ? v : pixels[i];
   }
 }
 
@@ -385,27 +413,54 @@ PLANVIEW_ALWAYS_INLINE void accumulate_edge_in_row(const PolygonEdge& e, std::in
   accumulate_piece(xa, xb, e.exact_slope ? bottom - top : top - bottom, acc);
 }
 
+/// The coverage of a prefix sum of signed areas: 0 below 1e-12 (the rounding residue of
+/// areas that cancel), 1 above 1 - 1e-12.
+PLANVIEW_ALWAYS_INLINE double coverage_of_sum(double sum) {
+  const double a = std::fabs(sum);
+  return a < 1e-12 ? 0.0 : (a > 1.0 - 1e-12 ? 1.0 : a);
+}
+
 /// Reads one row's coverages off acc, whose prefix sums are the covered areas, over the
-/// columns [begin, end) = [floor(lo), ceil(hi) + 2) that its pieces reached (right of
-/// them the signed areas sum to zero), zeroing acc there again. Calls f(c, a) for each
-/// column c < width with a >= 1e-12 (less is the rounding residue of areas that cancel;
-/// above 1 - 1e-12 counts as 1). end is clamped to width.
-template <typename F>
-PLANVIEW_ALWAYS_INLINE void resolve_row(double* acc, double lo, double hi, std::int64_t width, std::int64_t& begin,
-                                        std::int64_t& end, F&& f) {
-  begin = floor_nonnegative(lo);
+/// columns [floor(lo), ceil(hi) + 2) that its pieces reached (right of them the signed
+/// areas sum to zero), zeroing acc there again: pixel(c, a) for each column c < width
+/// with coverage a > 0 (coverage_of_sum), except that runs of 8 or more columns where acc
+/// holds no area (the inside of a wide polygon) go to run(c, n, a) at once, a being the
+/// same for all of them.
+template <typename Pixel, typename Run>
+PLANVIEW_ALWAYS_INLINE void resolve_row(double* acc, double lo, double hi, std::int64_t width, Pixel&& pixel,
+                                        Run&& run) {
+  constexpr std::int64_t block = 8;
   const std::int64_t stop = std::min<std::int64_t>(width + 2, ceil_nonnegative_d(hi) + 2);
+  const std::int64_t last = std::min(stop, width);
   double sum = 0.0;
-  for (std::int64_t c = begin; c < stop; ++c) {
-    sum += acc[c];
-    acc[c] = 0.0;
-    if (c >= width) continue;
-    double a = std::fabs(sum);
-    if (a < 1e-12) continue;
-    if (a > 1.0 - 1e-12) a = 1.0;
-    f(c, a);
+  std::int64_t c = floor_nonnegative(lo);
+  while (c < stop) {
+    std::int64_t n = 0;  // columns from c on in blocks without area
+    for (;;) {
+      if (c + n + block > last) break;
+      std::uint64_t bits = 0;  // of the block's magnitudes: 0 when all are +-0 (a loop that vectorizes)
+      for (std::int64_t k = 0; k < block; ++k) {
+        std::uint64_t b;
+        std::memcpy(&b, acc + c + n + k, sizeof b);
+        bits |= b << 1;
+      }
+      if (bits != 0) break;
+      n += block;
+    }
+    if (n > 0) {
+      const double a = coverage_of_sum(sum);
+      if (a > 0) run(c, n, a);
+      c += n;
+      continue;
+    }
+    const std::int64_t until = std::min(stop, c + block);
+    for (; c < until; ++c) {
+      sum += acc[c];
+      acc[c] = 0.0;
+      const double a = coverage_of_sum(sum);
+      if (c < width && a > 0) pixel(c, a);
+    }
   }
-  end = std::min(stop, width);
 }
 
 /// scratch.accumulator with room for a row of width columns (all zeros).
@@ -450,9 +505,12 @@ void coverage_fill_pixel_units(std::int64_t height, std::int64_t width, double v
     for (std::size_t k : active) accumulate_edge_in_row(edges[k], r, W, acc, lo, hi);
     if (lo > hi) continue;
     Out* row = channel + r * width;
-    std::int64_t begin, end;
-    resolve_row(acc, lo, hi, width, begin, end,
-                [&](std::int64_t c, double a) { composite_coverage(row[c], coverage_scaled<Out>(a, value), combine); });
+    resolve_row(
+        acc, lo, hi, width,
+        [&](std::int64_t c, double a) { composite_coverage(row[c], coverage_scaled<Out>(a, value), combine); },
+        [&](std::int64_t c, std::int64_t n, double a) {
+          composite_run(row + c, n, coverage_scaled<Out>(a, value), combine);
+        });
   }
 }
 
