@@ -236,18 +236,26 @@ PLANVIEW_ALWAYS_INLINE void quad_row_coverage(const CoverageQuad& q, std::int64_
   lo_u = lo_u > 0 ? (lo_u < W ? lo_u : W) : 0.0;
   hi_u = hi_u > 0 ? (hi_u < W ? hi_u : W) : 0.0;
   const std::int64_t c0 = floor_nonnegative(lo_u), c1 = ceil_nonnegative_d(hi_u);
-  auto area_left_of = [&](double x) {
+  auto columns = [&](auto area_left_of) {
+    double before = area_left_of(double(c0));
+    for (std::int64_t c = c0; c < c1; ++c) {
+      const double after = area_left_of(double(c + 1));
+      const double a = after - before;
+      if (a > 0) f(c, a < 1 ? a : 1.0);
+      before = after;
+    }
+  };
+  if (np == 2) {  // along most of a thin rectangle: its two long sides, unrolled
+    columns([&](double x) {
+      return piece_ramp(x, umin[0], w[0], h[0], kh[0]) + piece_ramp(x, umin[1], w[1], h[1], kh[1]);
+    });
+    return;
+  }
+  columns([&](double x) {
     double a = 0;
     for (int k = 0; k < np; ++k) a += piece_ramp(x, umin[k], w[k], h[k], kh[k]);
     return a;
-  };
-  double before = area_left_of(double(c0));
-  for (std::int64_t c = c0; c < c1; ++c) {
-    const double after = area_left_of(double(c + 1));
-    const double a = after - before;
-    if (a > 0) f(c, a < 1 ? a : 1.0);
-    before = after;
-  }
+  });
 }
 
 /// Adds the rectangle centred on (x, y), half sizes hw (across) and hl (along its
