@@ -1,4 +1,4 @@
-// The reference scenes of issue 3, shared by the C++ benchmarks (benchmarks/compare.py
+// The reference scenes of BENCHMARKS.md, shared by the C++ benchmarks (benchmarks/compare.py
 // builds the same scenes in numpy).
 #pragma once
 
