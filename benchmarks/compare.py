@@ -551,9 +551,17 @@ def main(argv=None) -> int:
     pv.set_simd_backend(pv.simd_backends()[-1])
     if out_md is not None:
         out_md.write_text("\n".join(header) + "\n" + "\n".join(sections))
+        print(f"wrote {out_md}")
         if chart_data:
-            chart(chart_data, out_md.with_suffix(".png"))
-        print(f"wrote {out_md} and {out_md.with_suffix('.png')}")
+            try:
+                chart(chart_data, out_md.with_suffix(".png"))
+                print(f"wrote {out_md.with_suffix('.png')}")
+            except ImportError as e:  # matplotlib is optional: the tables are written without it
+                print(
+                    f"{out_md.with_suffix('.png')} not written: the chart needs matplotlib ({e}); "
+                    f"the tables are in {out_md}",
+                    file=sys.stderr,
+                )
     return 0
 
 
