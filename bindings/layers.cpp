@@ -126,7 +126,13 @@ Shapes shapes_arg(const py::object& obj, const py::object& offsets, const char* 
     s.packed_offsets.reserve(items.size() + 1);
     s.packed_offsets.push_back(0);
     for (std::size_t i = 0; i < items.size(); ++i) {
-      const ArrayD xy = points_arg(items[i], std::string(name) + "[" + std::to_string(i) + "]");
+      bool native = false;  // C-contiguous float64 (M, 2): used as it is, no name to build
+      if (is_native_array<double>(items[i])) {
+        const auto a = py::reinterpret_borrow<py::array>(items[i]);
+        native = a.ndim() == 2 && a.shape(1) == 2;
+      }
+      const ArrayD xy = native ? py::reinterpret_borrow<ArrayD>(items[i])
+                               : points_arg(items[i], std::string(name) + "[" + std::to_string(i) + "]");
       s.packed_vertices.insert(s.packed_vertices.end(), xy.data(), xy.data() + xy.size());
       s.packed_offsets.push_back(s.packed_offsets.back() + xy.shape(0));
     }
