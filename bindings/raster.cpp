@@ -267,7 +267,8 @@ PyMethodDef fast_methods[] = {
      "frame each box belongs to. Frame f equals render() of the boxes with frame_index == f (same mode\n"
      "and combine). threads: worker threads (0 = all cores), started per call with the GIL released.\n"
      "dtype, out, mode ('binary' or 'coverage') and combine ('sum' or 'max' in coverage mode) as in\n"
-     "render; bad input raises ValueError or TypeError naming the argument before any write."},
+     "render; bad input raises ValueError or TypeError naming the argument before any write.\n"
+     "render_batch zeroes the output (out included) before drawing."},
     {nullptr, nullptr, 0, nullptr}};
 
 }  // namespace

@@ -395,7 +395,8 @@ def render_batch(
     frame each box belongs to. Frame f equals render() of the boxes with frame_index == f (same mode
     and combine). threads: worker threads (0 = all cores), started per call with the GIL released.
     dtype, out, mode ('binary' or 'coverage') and combine ('sum' or 'max' in coverage mode) as in
-    render; bad input raises ValueError or TypeError naming the argument before any write."""
+    render; bad input raises ValueError or TypeError naming the argument before any write.
+    render_batch zeroes the output (out included) before drawing."""
 
 @overload
 def render_batch(
