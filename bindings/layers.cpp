@@ -410,7 +410,8 @@ py::object render_history_py(const py::object& poses_, py::handle grid_, const p
   const std::int64_t channel = int_arg(channel_, "channel");
   if (channel < 0 || channel >= num_classes) throw py::value_error("channel: is outside [0, num_classes)");
   const double thickness = thickness_arg(thickness_, 1)[0];
-  static const py::handle numpy_bool = py::object(py::module_::import("numpy").attr("bool_")).release();  // kept
+  // numpy.bool_, looked up once (and never released: the module lives as long as the process)
+  static const py::handle numpy_bool = py::object(py::module_::import("numpy").attr("bool_")).release();
   if (fade_ && !(PyBool_Check(fade_.ptr()) || py::isinstance(fade_, numpy_bool)))
     throw py::type_error("fade: expected a bool");
   const bool fade = !fade_ || fade_.cast<bool>();
