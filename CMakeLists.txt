@@ -23,6 +23,7 @@ endif()
 option(PLANVIEW_BUILD_PYTHON "Build the Python extension (on under scikit-build-core)" ${_pv_default_python})
 option(PLANVIEW_BUILD_TESTS "Build the C++ tests" ${_pv_default_tests})
 option(PLANVIEW_BUILD_BENCHMARKS "Build the C++ benchmarks" ${_pv_default_tests})
+option(PLANVIEW_BUILD_FUZZERS "Build the libFuzzer targets fuzz/ (clang only; tools/fuzz.sh)" OFF)
 option(PLANVIEW_WERROR "Treat warnings in planview's own targets as errors" OFF)
 
 include(cmake/FindEigenForPlanview.cmake)
@@ -54,6 +55,10 @@ endif()
 
 if(PLANVIEW_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks/cpp)
+endif()
+
+if(PLANVIEW_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 if(PLANVIEW_INSTALL)

@@ -5,6 +5,7 @@
 // bytes), buffers untouched when the input is refused, every frame of render_batch and
 // render_coverage_batch bit-identical to rendering its boxes alone, soft values in
 // [0, 1], and every accepted gradient finite.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include "planview/planview.hpp"
 #include "planview/raster/coverage_batch.hpp"
 #include "planview/raster/coverage_grad.hpp"
+#include "seeds.hpp"
 
 using planview_fuzz::Buffer;
 
@@ -126,4 +128,55 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     grad.check_guards();
   }
   return 0;
+}
+
+// Seeds: every box scene spread over the frames of a batch, on grids with and without a
+// heading (a refused NaN one too), batches of one to four frames and the refused zero,
+// frame indices out of range, softness 0, soft, below the 1e-9 m floor and NaN, and
+// upstream gradients of mixed signs.
+void planview_fuzz_seeds(planview_fuzz::Seeds& seeds) {
+  using planview_fuzz::SeedGrid;
+  struct Grid {
+    SeedGrid grid;
+    double heading;
+  };
+  const Grid grids[] = {
+      {{32, 32, -16, 16, 0, 32}, 0.0},
+      {{48, 48, -12, 12, -12, 12}, 0.7},  // centred, turned
+      {{8, 12, -3, 3, 0, 4}, 3.141592653589793},
+      {{1, 1, -2, 2, 0, 4}, 0.0},
+      {{16, 16, -8, 8, 0, 16}, planview_fuzz::nan},  // refused heading
+  };
+  const double softness[] = {0.0, 0.05, 0.5, 1e-12, planview_fuzz::denormal, planview_fuzz::nan};
+  const auto scenes = planview_fuzz::box_scenes();
+  std::size_t k = 0;
+  for (const Grid& g : grids)
+    for (const auto& scene : scenes) {
+      ++k;
+      const std::int64_t batch_size = std::int64_t(k % 5);  // 0 is refused
+      const std::size_t n = std::min<std::size_t>(scene.size(), 24);
+      planview_fuzz::Seed seed;
+      seed.in_range(g.grid.height, 1, 48).in_range(g.grid.width, 1, 48);
+      for (double v : {g.grid.x0, g.grid.x1, g.grid.y0, g.grid.y1}) seed.any_double(v, 64);
+      if (g.heading != 0.0)
+        seed.byte(1).any_double(g.heading, 8);
+      else
+        seed.byte(0);
+      seed.in_range(std::min(3, 1 + int(k % 3)), 0, 3).in_range(batch_size, 0, 4).in_range(std::int64_t(n), 0, 24);
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::vector<double> box = planview_fuzz::box_in_metres(g.grid, scene[i]);
+        for (int j = 0; j < 5; ++j) seed.any_double(box[std::size_t(j)], j == 2 ? 8 : 40);
+        seed.gated_int32(scene[i].cls, 0, 3);
+        // Frames cycle through the batch; now and then one beyond it or negative (refused).
+        const std::int32_t frame = (k + i) % 11 == 0 ? std::int32_t(-1) : std::int32_t((k + i) % 4);
+        seed.gated_int32(frame, 0, 3);
+      }
+      const double soft = softness[k % 6];
+      if (soft == 0.0)
+        seed.byte(1);
+      else
+        seed.byte(0).any_double(soft, 2);
+      for (int u = 0; u < 64; ++u) seed.in_range((u * 7 + std::int64_t(k)) % 9 - 4, -4, 4);
+      seeds.push_back(seed);
+    }
 }

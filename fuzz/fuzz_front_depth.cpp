@@ -7,6 +7,7 @@
 
 #include "fuzz_input.hpp"
 #include "planview/raster/front_depth.hpp"
+#include "seeds.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   planview_fuzz::Input in(data, size);
@@ -52,4 +53,43 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (out[r * w + c] != want) __builtin_trap();
     }
   return 0;
+}
+
+// Seeds: scenes of 2D boxes (nested at different depths, overlapping at equal depths,
+// edges on pixel centres, inverted, beyond the image, a crowd, NaN and infinite values)
+// on images of 64 x 64, one pixel, 37 x 53, one row and the refused zero size, with
+// backgrounds 0, far, infinite and NaN.
+void planview_fuzz_seeds(planview_fuzz::Seeds& seeds) {
+  using planview_fuzz::inf;
+  using planview_fuzz::nan;
+  struct Box {
+    double u0, v0, u1, v1, depth;  // fractions of the image's width and height
+  };
+  std::vector<Box> crowd;
+  for (int i = 0; i < 30; ++i)
+    crowd.push_back({(i % 6) / 6.0, (i / 6) / 5.0, (i % 6 + 1.5) / 6.0, (i / 6 + 1.3) / 5.0, 5.0 + i});
+  const std::vector<Box> scenes[] = {
+      {},
+      {{0.1, 0.1, 0.9, 0.9, 40}, {0.3, 0.3, 0.7, 0.7, 20}, {0.45, 0.45, 0.55, 0.55, 8}},  // nested
+      {{0.2, 0.2, 0.6, 0.6, 15}, {0.4, 0.4, 0.8, 0.8, 15}},                               // equal depths
+      {{0.0, 0.0, 0.5, 0.5, 10}, {0.5, 0.5, 1.0, 1.0, 12}, {0.25, 0.0, 0.25, 1.0, 3}},    // shared and empty edges
+      {{0.8, 0.8, 0.2, 0.2, 5}, {-0.5, -0.5, 1.5, 1.5, 60}, {1.2, 0.1, 1.6, 0.4, 2}},     // inverted, beyond
+      crowd,
+      {{nan, 0.1, 0.5, 0.5, 10}, {0.1, 0.1, inf, 0.5, 10}, {0.1, 0.1, 0.5, 0.5, nan}, {0.2, 0.2, 0.4, 0.4, -inf}},
+  };
+  const std::int64_t sizes[][2] = {{64, 64}, {1, 1}, {37, 53}, {1, 64}, {0, 8}};
+  const double backgrounds[] = {0.0, 80.0, inf, nan};
+  std::size_t k = 0;
+  for (const auto& size : sizes)
+    for (const auto& scene : scenes) {
+      const double h = double(size[0]), w = double(size[1]);
+      planview_fuzz::Seed seed;
+      seed.in_range(size[0], 0, 64).in_range(size[1], 0, 64).any_double(backgrounds[k++ % 4], 100);
+      seed.in_range(std::int64_t(scene.size()), 0, 30);
+      for (const Box& b : scene) {
+        for (double v : {b.u0 * w, b.v0 * h, b.u1 * w, b.v1 * h}) seed.any_double(v, 80);
+        seed.any_double(b.depth, 100);
+      }
+      seeds.push_back(seed);
+    }
 }

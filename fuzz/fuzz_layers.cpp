@@ -2,14 +2,18 @@
 // self-intersecting or far-away vertices, any thickness. Oracles: no crash or
 // sanitizer report, nothing outside the buffer, the channel untouched when refused,
 // only values 0 and the layer's value written (binary), coverage in [0, 1].
+#include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "fuzz_input.hpp"
 #include "planview/grid.hpp"
 #include "planview/raster/polygon.hpp"
 #include "planview/raster/polyline.hpp"
+#include "seeds.hpp"
 
 namespace {
 
@@ -91,4 +95,62 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!ch.guards_intact(0)) __builtin_trap();
   }
   return 0;
+}
+
+// Seeds: shapes (a triangle, a lattice square, a concave L, a bow tie, collinear and
+// repeated points, a road across the grid, a 24-point circle, one or two points, far
+// and NaN vertices) on grids of 1 m and 0.25 m pixels, one pixel, oblong pixels and a
+// refused one, with thicknesses from 0 to 6 m and refused ones.
+void planview_fuzz_seeds(planview_fuzz::Seeds& seeds) {
+  using planview_fuzz::inf;
+  using planview_fuzz::nan;
+  struct Vertex {
+    bool lattice;  // on the 4 m lattice: x and y are lattice steps in [-4, 4]
+    double x, y;
+  };
+  auto lattice = [](std::initializer_list<std::pair<int, int>> steps) {
+    std::vector<Vertex> v;
+    for (const auto& s : steps) v.push_back({true, double(s.first), double(s.second)});
+    return v;
+  };
+  std::vector<Vertex> circle;
+  for (int i = 0; i < 24; ++i)
+    circle.push_back({false, 10 * std::cos(i * 0.2617993877991494), 10 * std::sin(i * 0.2617993877991494)});
+  const std::vector<Vertex> shapes[] = {
+      {},
+      {{false, -5.3, -4.1}, {false, 6.2, -2.7}, {false, 0.4, 7.9}},                 // triangle
+      lattice({{-2, -2}, {2, -2}, {2, 2}, {-2, 2}}),                                // square with edges on the lattice
+      lattice({{-3, -3}, {3, -3}, {3, -1}, {-1, -1}, {-1, 3}, {-3, 3}}),            // concave L
+      lattice({{-2, -2}, {2, 2}, {2, -2}, {-2, 2}}),                                // bow tie
+      lattice({{-3, 0}, {-1, 0}, {1, 0}, {3, 0}, {3, 0}, {3, 0}}),                  // collinear, repeated
+      {{false, -40, -3.5}, {false, -10, -1.5}, {false, 5, 2.5}, {false, 40, 9.5}},  // a road
+      circle,
+      {{false, 1.5, 2.5}},
+      {{false, -7.25, 3.0}, {false, 7.25, 3.0}},
+      {{false, 0, 0}, {false, 1e300, 0}, {false, 0, -1e300}},  // far
+      {{false, 0, 0}, {false, nan, 2}, {false, 3, inf}},       // refused
+  };
+  const planview_fuzz::SeedGrid grids[] = {
+      {64, 64, -32, 32, -32, 32}, {64, 64, -8, 8, -8, 8}, {1, 1, -4, 4, -4, 4},
+      {16, 48, -24, 24, -4, 12},  {8, 8, 4, 4, -4, 4},  // x0 == x1: refused
+  };
+  const double thicknesses[] = {0.0, 0.5, 3.0, 6.0, -1.0, nan};
+  std::size_t k = 0;
+  for (const auto& grid : grids)
+    for (const auto& shape : shapes) {
+      planview_fuzz::Seed seed;
+      seed.in_range(grid.height, 1, 64).in_range(grid.width, 1, 64);
+      for (double v : {grid.x0, grid.x1, grid.y0, grid.y1}) seed.any_double(v, 32);
+      seed.in_range(std::int64_t(shape.size()), 0, 24);
+      for (std::size_t i = 0; i < shape.size(); ++i) {
+        const Vertex& v = shape[i];
+        if (v.lattice)
+          seed.byte(1).in_range(std::int64_t(v.x), -4, 4).in_range(std::int64_t(v.y), -4, 4);
+        else
+          seed.byte(0).any_double(v.x, 48).any_double(v.y, 48);
+        seed.in_range(std::int64_t((40 * (i + k)) % 256), 0, 255);
+      }
+      seed.any_double(thicknesses[k++ % 6], 8);
+      seeds.push_back(seed);
+    }
 }

@@ -6,11 +6,13 @@
 // finite input.
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
 #include "fuzz_input.hpp"
 #include "planview/planview.hpp"
+#include "seeds.hpp"
 
 namespace {
 
@@ -87,4 +89,58 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto corners = box.corners();
   (void)corners;
   return 0;
+}
+
+// Seeds: metrics arrays (a perfect estimate, KITTI-like depths, yaws and sizes with
+// errors, zeros, negatives, NaN, infinities and values near the largest doubles) with
+// logits and targets of every kind, and the monocular geometry at KITTI's focal length,
+// at the image's edge, on invalid cameras and on huge yaws.
+void planview_fuzz_seeds(planview_fuzz::Seeds& seeds) {
+  using planview_fuzz::inf;
+  using planview_fuzz::nan;
+  struct Arrays {
+    std::vector<double> a, b;  // 3 n each, read pairwise
+  };
+  const Arrays arrays[] = {
+      {{}, {}},
+      {{12.5, 1.2, 4.1}, {12.5, 1.2, 4.1}},  // a perfect estimate
+      {{8.1, 15.9, 33.0, 3.1, -1.2, 0.4, 1.5, 1.6, 3.9}, {7.6, 17.2, 29.5, 2.9, -0.9, 0.2, 1.6, 1.7, 4.2}},
+      {{0.0, 5.0, -2.0, 1.0, 1.0, 1.0}, {5.0, 0.0, 3.0, 1.0, 1.0, 1.0}},  // refused depths
+      {{nan, 2.0, 3.0}, {1.0, inf, 3.0}},
+      {{1e308, -1.7e308, 1.0, 4e-320, 2.0, 3.0}, {-1.7e308, 1.7e308, 1.0, 1.0, 2.0, -0.0}},  // near the limits
+      {std::vector<double>(36, 20.0), std::vector<double>(36, 21.0)},                        // twelve objects
+  };
+  struct Logits {
+    std::int64_t k;
+    std::vector<double> values;  // n k of them, cycled
+    std::vector<std::int32_t> targets;
+  };
+  const Logits logits[] = {
+      {3, {0.1, 2.0, -1.0}, {0, 1, 2}},
+      {4, {-1.0e308, 1.46e308, 0.0, 3.0}, {0, 3}},
+      {1, {5.0}, {0}},
+      {0, {}, {0}},  // no classes: refused
+      {2, {nan, 1.0}, {-1, 2, std::numeric_limits<std::int32_t>::max()}},
+  };
+  struct Geometry {
+    double yaw, x, f, depth;
+  };
+  const Geometry geometry[] = {
+      {0.3, 120.0, 721.5377, 25.0}, {-2.9, -600.0, 721.5377, 4.0}, {6.283185307179586, 0.0, 1.0, 0.0},
+      {1e300, 3.0, 0.0, 10.0},      {nan, -0.0, -500.0, inf},      {-1e300, inf, nan, -7.0},
+  };
+  std::size_t k = 0;
+  for (const Arrays& arr : arrays)
+    for (const Logits& lg : logits) {
+      const std::size_t n = arr.a.size() / 3;
+      planview_fuzz::Seed seed;
+      seed.in_range(std::int64_t(n), 0, 12);
+      for (std::size_t i = 0; i < 3 * n; ++i) seed.any_double(arr.a[i], 40).any_double(arr.b[i], 40);
+      seed.in_range(lg.k, 0, 4);
+      for (std::size_t i = 0; i < n * std::size_t(lg.k); ++i) seed.any_double(lg.values[i % lg.values.size()], 200);
+      for (std::size_t i = 0; i < n; ++i) seed.gated_int32(lg.targets[i % lg.targets.size()], 0, 3);
+      const Geometry& g = geometry[k++ % 6];
+      seed.any_double(g.yaw, 8).any_double(g.x, 40).any_double(g.f, 40).any_double(g.depth, 40);
+      seeds.push_back(seed);
+    }
 }

@@ -13,6 +13,7 @@
 #include "fuzz_input.hpp"
 #include "planview/planview.hpp"
 #include "planview/raster/coverage.hpp"
+#include "seeds.hpp"
 
 using planview_fuzz::Buffer;
 
@@ -136,4 +137,42 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     out.check_guards();
   }
   return 0;
+}
+
+// Seeds: every box scene on grids of square and oblong pixels, one pixel, the largest
+// size, an off-centre grid and a refused one (x0 > x1), with per-box values of every kind.
+void planview_fuzz_seeds(planview_fuzz::Seeds& seeds) {
+  using planview_fuzz::SeedGrid;
+  const SeedGrid grids[] = {
+      {64, 64, -16, 16, 0, 32},      // the paper's field of view, 0.5 m pixels
+      {96, 96, -6, 6, 0, 12},        // the largest grid, 0.125 m pixels
+      {1, 1, -2, 2, 0, 4},           // one pixel
+      {24, 90, -22.5, 22.5, 0, 24},  // oblong pixels, 0.5 x 1 m
+      {7, 5, -1.5, 3.5, -2, 5},      // 1 m pixels, off centre
+      {16, 16, 8, -8, 0, 16},        // x0 > x1: refused
+  };
+  const double special_values[] = {planview_fuzz::nan, -1.0, 256.0, 0.5};
+  const auto scenes = planview_fuzz::box_scenes();
+  std::size_t k = 0;
+  for (const SeedGrid& grid : grids)
+    for (const auto& scene : scenes) {
+      ++k;
+      int num_classes = 1;
+      for (const auto& b : scene) num_classes = std::max(num_classes, std::min(3, int(b.cls) + 1));
+      if (k % 13 == 0) num_classes = 0;  // refused
+      planview_fuzz::Seed seed;
+      seed.in_range(grid.height, 1, 96).in_range(grid.width, 1, 96);
+      for (double v : {grid.x0, grid.x1, grid.y0, grid.y1}) seed.any_double(v, 64);
+      seed.in_range(num_classes, 0, 3).in_range(std::int64_t(scene.size()), 0, 40);
+      for (std::size_t i = 0; i < scene.size(); ++i) {
+        const std::vector<double> box = planview_fuzz::box_in_metres(grid, scene[i]);
+        for (int j = 0; j < 5; ++j) seed.any_double(box[std::size_t(j)], j == 2 ? 8 : 40);
+        seed.gated_int32(scene[i].cls, 0, 3);
+        if ((k + i) % 7 == 0)  // now and then a value that is not a byte: refused
+          seed.byte(0).raw_double(special_values[(k + i) % 4]);
+        else
+          seed.byte(1).in_range(std::int64_t((37 * (k + i)) % 256), 0, 255);
+      }
+      seeds.push_back(seed);
+    }
 }
