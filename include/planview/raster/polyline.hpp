@@ -128,6 +128,12 @@ void draw_polyline_unchecked(const T* xy_m2, std::size_t m, T thickness, const G
     const T dx = x1 - x0, dy = y1 - y0;
     if (dx == T(0) && dy == T(0)) continue;
     any = true;
+    // The capped rectangle lies within the segment's bounding box grown by thickness (its
+    // corners are thickness / sqrt(2) beyond the ends): one that misses the grid is skipped
+    // before its setup, which matters for map layers that reach far beyond the grid.
+    if (std::max(x0, x1) + thickness < g.x0 || std::min(x0, x1) - thickness > g.x1 ||
+        std::max(y0, y1) + thickness < g.y0 || std::min(y0, y1) - thickness > g.y1)
+      continue;
     // The box's length axis is R(yaw) (0, 1) = (-sin yaw, cos yaw): along (dx, dy), so the
     // heading is (sin, cos) = (-dx, dy) / length, without an angle. Axis-aligned segments take
     // yaw 0 exactly (length and width swapped for a horizontal one), so that their edges are
