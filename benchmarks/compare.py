@@ -8,7 +8,7 @@ and ends with filled (C, H, W) channels in a reused output buffer; every call re
 scenes of different random boxes (as a data loader would), the same sequence for every method.
 Methods run interleaved,
 round by round, so machine noise hits all of them alike; the table reports medians and
-ratios within this one run. Scenes (issue 3):
+ratios within this one run. Scenes:
 
   paper  512 x 512 px over 64 m x 64 m, 30 vehicles (4.5 x 1.9 m) + 20 pedestrians (0.6 x 0.6 m),
          centres uniform over the grid, yaw uniform in [0, 2 pi); uint8 and float32 output

@@ -283,7 +283,7 @@ CPP_EDGES = [
 ]
 
 
-# The longer fuzz campaign of issue 7 (CI fuzzes each target for 60 s: tools/fuzz.sh).
+# A longer fuzz campaign than CI's (CI fuzzes each target for 60 s: tools/fuzz.sh).
 FUZZ_CAMPAIGN = """## Fuzz campaign
 
 CI fuzzes each target for 60 s (`FUZZ_SECONDS`, `tools/fuzz.sh`). Once, on 2026-12-13, each target ran

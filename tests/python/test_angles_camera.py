@@ -1,7 +1,7 @@
 """Angles, yaw composition, KITTI conversions and the pinhole camera, against hand-derived values,
 independent trigonometry and the six real KITTI frames in tests/data/kitti.
 
-Conventions under test (issue 2): yaw is counter-clockwise seen from above, 0 heading +Y; a heading
+Conventions under test: yaw is counter-clockwise seen from above, 0 heading +Y; a heading
 yaw points along (-sin yaw, cos yaw) in the plan (X right, Y forward). KITTI's rotation_y turns about the
 camera's y axis (down), so an object with rotation_y = ry heads along camera (x, z) = (cos ry, -sin ry);
 yaw = wrap(-ry - pi/2), and the same map takes KITTI's alpha to the local yaw.

@@ -665,7 +665,7 @@ PLANVIEW_ALWAYS_INLINE __m512d
 /// others), and each row's columns are written with one masked operation: StoreU8
 /// stores the nonzero bytes (a value that rounds to 0 leaves the zero already there),
 /// the others combine where the value is > 0.
-/// Inlined into both runs' calls (session 8: 0.7 µs faster than one shared copy on the
+/// Inlined into both runs' calls (0.7 µs faster than one shared copy on the
 /// paper scene, and no slower after a gap, when the instruction caches are cold).
 template <typename Acc, typename Op>
 PLANVIEW_TARGET("avx2,avx512f,avx512bw,avx512vl,bmi2")
