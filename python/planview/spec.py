@@ -578,11 +578,9 @@ class PlanView:
         pose = sample.get("ego_pose")
         pose_xyz = None if pose is None else self._pose(pose, f"{name}['ego_pose']")
         if self._ego_marker:
-            marker = ego_box()
-            if pose_xyz is not None:  # the ego's box in the world frame
-                marker[0, :3] = (pose_xyz[0], pose_xyz[1], pose_xyz[2] % (2 * math.pi))
+            marker = _EGO_BOX if pose_xyz is None else _world_ego_box(pose_xyz)
             boxes = np.concatenate([boxes, marker])
-            channels = np.concatenate([channels, np.array([self._num_classes], np.int64)])
+            channels = np.append(channels, self._num_classes)
         heading = self._grid.ego_heading
         if self._view == "north":
             heading += self._heading(sample, name)
@@ -825,14 +823,15 @@ class PlanView:
     @staticmethod
     def _pose(pose: object, where: str) -> tuple[float, float, float]:
         try:
-            arr = np.array(pose, dtype=np.float64)
+            arr = np.asarray(pose, dtype=np.float64)
         except (TypeError, ValueError):
             raise TypeError(f"{where}: expected (x, y, psi) numbers") from None
         if arr.shape != (3,):
             raise ValueError(f"{where}: expected (x, y, psi), got shape {arr.shape}")
-        if not np.isfinite(arr).all():
+        x, y, psi = arr.tolist()
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(psi)):
             raise ValueError(f"{where}: must be finite")
-        return (float(arr[0]), float(arr[1]), float(arr[2]))
+        return (x, y, psi)
 
     @staticmethod
     def _heading(sample: Mapping[str, Any], name: str) -> float:
@@ -863,6 +862,16 @@ class PlanView:
         if heading is None:
             raise ValueError(f"{name}: view='north' needs 'ego_heading' (or 'ego_pose') in every sample")
         return heading
+
+
+#: The ego's own box in the ego frame (views.ego_box()), drawn by ego_marker.
+_EGO_BOX = ego_box()
+_EGO_BOX.flags.writeable = False
+
+
+def _world_ego_box(pose: tuple[float, float, float]) -> npt.NDArray[np.float64]:
+    """The ego's own box in the world frame of ``pose``."""
+    return np.array([[pose[0], pose[1], pose[2] % (2 * math.pi), _EGO_BOX[0, 3], _EGO_BOX[0, 4]]])
 
 
 class _Frame:
