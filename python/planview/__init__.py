@@ -6,7 +6,7 @@ object class, as in "Monocular Plan View Networks for Autonomous Driving"
 header-only C++ (include/planview/); this package binds them.
 """
 
-from . import kitti, pictures
+from . import av2, kitti, nuscenes, pictures
 from ._core import (
     Camera,
     PlanGrid,
@@ -50,6 +50,7 @@ __all__ = [
     "PlanView",
     "__version__",
     "angle_difference",
+    "av2",
     "box_contains",
     "box_corners",
     "boxes_from_detections",
@@ -66,6 +67,7 @@ __all__ = [
     "local_yaw",
     "pictures",
     "max_pixels_per_channel",
+    "nuscenes",
     "render",
     "render_batch",
     "render_front_depth",
