@@ -18,6 +18,9 @@ output buffer and starts from the sample dict, as a data loader's ``__getitem__`
                       boundaries, history) with 4 fractional bits
   per-shape calls     the public calls composed per shape from Python (world_points_to_ego and a
                       render call per polygon and polyline): what composing by hand costs
+  render_batch        spec.render_batch of 10 consecutive steps into one (10, 7, 512, 512) array,
+                      per frame: a log's sequence (frames with layers are drawn one by one, so
+                      this is the loop's per-frame cost)
 
 Methods run interleaved, round by round, on one core (the renderer is single-threaded per call);
 the table reports medians over rounds and ratios within this run.
@@ -168,6 +171,8 @@ def main() -> None:
     coverage = av2.spec(mode="coverage", dtype=np.float32)
     coverage_u8 = av2.spec(mode="coverage", dtype=np.uint8)
     out_u8 = np.zeros(binary.shape, np.uint8)
+    sequence = [scenario.sample(t) for t in range(STEP - 9, STEP + 1)]  # a log's consecutive frames
+    batch_u8 = np.zeros((len(sequence), *binary.shape), np.uint8)
     out_f32 = np.zeros(binary.shape, np.float32)
     ego_boxes = np.concatenate([sample["boxes"], [[*sample["ego_pose"], 4.5, 1.9]]])
     channel = {"vehicle": 0, "pedestrian": 1, "cyclist": 1}
@@ -183,6 +188,7 @@ def main() -> None:
         "spec, coverage float32": lambda: coverage(sample, out=out_f32),
         "spec, coverage uint8": lambda: coverage_u8(sample, out=out_u8),
         "sample(t)": lambda: scenario.sample(STEP),
+        "render_batch of 10 steps, per frame": lambda: binary.render_batch(sequence, out=batch_u8),
     }
     try:
         import cv2  # noqa: F401
@@ -192,6 +198,7 @@ def main() -> None:
         print("opencv-python-headless is not installed: its row is left out")
     methods["per-shape calls, binary uint8"] = lambda: per_shape_method(binary, sample, out_u8)
     result = measure(methods, rounds, calls)
+    result["render_batch of 10 steps, per frame"] /= len(sequence)
     map_layers = ("drivable_area", "crosswalk", "lane_boundary")
     map_vertices = sum(len(sample[k]["vertices"]) for k in map_layers)
     counts = (
