@@ -139,6 +139,12 @@ def read_pixels(batch: object) -> None:
     batch["plan_view"].amax()  # type: ignore[index]
 
 
+BASELINE = "baseline: render into private memory in the collate, num_workers=2"
+PER_SAMPLE = "per-sample pv.render in __getitem__, default collate, num_workers=2"
+NEW_COLLATE = "collate(spec), num_workers=2 (renders into shared memory)"
+LOADER = "loader, num_workers=2"
+
+
 def rows(dtype: np.dtype, batches: int, context: str) -> dict[str, Callable[[], object]]:
     """Row name -> a function making the iterable it times."""
     spec = pv.PlanView(dtype=dtype)
@@ -168,28 +174,21 @@ def rows(dtype: np.dtype, batches: int, context: str) -> dict[str, Callable[[], 
 
         return batches()
 
+    # The pairs the targets compare run next to each other in a round (the machine may be shared).
     return {
         "render_batch alone into a reused buffer (no loading: the renderer's bound)": render_only,
         "baseline: render into private memory in the collate, num_workers=0": dl(
             data, 0, PrivateMemoryCollate(spec)
         ),
-        "baseline: render into private memory in the collate, num_workers=2": dl(
-            data, 2, PrivateMemoryCollate(spec)
-        ),
-        "per-sample pv.render in __getitem__, default collate, num_workers=2": dl(rendered, 2),
         "collate(spec), num_workers=0": dl(data, 0, pvt.collate(spec)),
-        "collate(spec), num_workers=2 (renders into shared memory)": dl(data, 2, pvt.collate(spec)),
         "loader, num_workers=0": plan_loader(0),
-        "loader, num_workers=2": plan_loader(2),
+        BASELINE: dl(data, 2, PrivateMemoryCollate(spec)),
+        LOADER: plan_loader(2),
+        PER_SAMPLE: dl(rendered, 2),
+        NEW_COLLATE: dl(data, 2, pvt.collate(spec)),
         "samples only (no pixels), default collate, num_workers=2": dl(data, 2),
         "loader's samples only (no pixels), num_workers=2": lambda: plan_loader(2)().dataloader,
     }
-
-
-BASELINE = "baseline: render into private memory in the collate, num_workers=2"
-PER_SAMPLE = "per-sample pv.render in __getitem__, default collate, num_workers=2"
-NEW_COLLATE = "collate(spec), num_workers=2 (renders into shared memory)"
-LOADER = "loader, num_workers=2"
 
 
 def measure_rows(batches: int, rounds: int, context: str, consumers: dict) -> dict:
@@ -303,7 +302,9 @@ def report(results: dict, costs: dict, args, load_before: str, load_after: str, 
     lines.append("")
 
     def ratio(a: str, b: str, dt: str) -> float:
-        return med[(a, dt, take_name)] / med[(b, dt, take_name)]
+        """The median over the rounds of a's fps / b's fps in the same round."""
+        pairs = zip(results[(a, dt, take_name)], results[(b, dt, take_name)])
+        return statistics.median(x / y for x, y in pairs)
 
     checks = [
         ("loader / baseline, uint8 (target >= 4)", ratio(LOADER, BASELINE, "uint8"), 4.0),
@@ -319,7 +320,7 @@ def report(results: dict, costs: dict, args, load_before: str, load_after: str, 
             1.0,
         ),
     ]
-    lines += ["| target | ratio | met |", "|---|---:|:-:|"]
+    lines += ["| target | ratio (median of the rounds' ratios) | met |", "|---|---:|:-:|"]
     for label, value, target in checks:
         lines.append(f"| {label} | {value:.2f} | {'yes' if value >= target else 'no'} |")
     lines.append("")
