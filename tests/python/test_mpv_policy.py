@@ -173,13 +173,13 @@ def test_uniform_policy_perplexity_is_ln9():
 ROW_NAMES = [v.name for v in train.VARIANTS]
 
 
-def _check_table(table: str):
+def _check_table(table: str, names=ROW_NAMES):
     rows = {}
     for line in table.splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) == 5 and re.fullmatch(r"[0-9.]+", cells[4]):
             rows[cells[0]] = float(cells[4])
-    assert set(ROW_NAMES) <= set(rows), table
+    assert set(names) <= set(rows), table
     assert all(math.isfinite(v) and v > 0 for v in rows.values())
     assert rows["uniform over the 9 actions"] == round(math.log(9), 3)
     return rows
@@ -205,19 +205,22 @@ def test_smoke_run_in_process(tmp_path, capsys):
 
 def test_smoke_run_under_torchrun(tmp_path):
     """torchrun --standalone --nproc_per_node=2 (gloo, DistributedSampler, DDP): both ranks finish and
-    rank 0 writes the table."""
+    rank 0 writes the table. One variant, the one with both branches: each variant starts its own
+    DataLoader workers, about 4 s apiece here, and the in-process smoke run covers all nine."""
     import torch.distributed as dist
 
     if not dist.is_available():
         pytest.skip("torch.distributed is not available")
     out = tmp_path / "table.md"
+    variant = ROW_NAMES.index("front + MPV, travel, ground truth") + 1
     cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node=2"]
-    cmd += ["-m", "examples.mpv_policy", "--smoke", "--num-workers", "1", "--out", str(out)]
+    cmd += ["-m", "examples.mpv_policy", "--smoke", "--num-workers", "1", "--variants", str(variant)]
+    cmd += ["--out", str(out)]
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=480)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert "rank 0 of 2: done" in proc.stdout and "rank 1 of 2: done" in proc.stdout
     assert "2 process(es)" in proc.stdout
-    _check_table(out.read_text())
+    _check_table(out.read_text(), [ROW_NAMES[variant - 1]])
 
 
 @pytest.mark.parametrize(
