@@ -1,5 +1,5 @@
 // An independent brute-force rasterizer for the tests: every pixel centre is tested
-// against the box's four edges in long double, from the corners of the formula
+// against the box's four edges in long double, from the corners of the paper's formula
 // [x, y] + R(yaw) [+-width/2, +-length/2]. Centres within `band` pixels of an edge are
 // reported as ambiguous: the exact answer there depends on rounding in the scalar type
 // and on the top-left rule, which the tiling tests check exactly instead.
