@@ -160,6 +160,24 @@ def test_per_box_values_render_as_collate():
         assert batch["plan_view"].max() > 2.0
 
 
+def test_layer_specs_render_as_collate():
+    """A spec with a polygon layer renders in this process with spec.render_batch (the workers do
+    not prepare it): frames equal spec(sample) and collate(spec)'s, and the layer's channel is drawn
+    where a sample has the layer's input."""
+    spec = pv.PlanView(pv.PlanGrid(*GRID_ARGS), ego_marker=True, map_polygons=True)  # travel view
+    square = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+    dataset = [{**SceneDataset(6)[i], "map_polygons": [square] if i % 2 else None} for i in range(6)]
+    loader = pvt.loader(dataset, spec, batch_size=3, num_workers=1, multiprocessing_context=context("fork"))
+    assert next(iter(loader.dataloader)).prepared is None
+    for k, batch in enumerate(loader):
+        samples = dataset[3 * k : 3 * k + 3]
+        assert_same_batch(batch, pvt.collate(spec)(samples))
+        for j, sample in enumerate(samples):
+            np.testing.assert_array_equal(batch["plan_view"][j].numpy(), spec(sample))
+            # the 2 m x 2 m square, edges on pixel borders, is 8 x 8 pixels of 0.25 m
+            assert batch["plan_view"][j, 3].sum() == (64 if sample["map_polygons"] else 0)
+
+
 @pytest.mark.parametrize("method", ["fork", "spawn"])
 def test_two_workers(method):
     loader = pvt.loader(
