@@ -163,7 +163,8 @@ def test_serialization_with_heading_and_layers():
     back = pv.PlanView.from_dict(json.loads(json.dumps(d)))
     assert back == spec and back.grid.ego_heading == 0.25 and back.layers == spec.layers
     assert pickle.loads(pickle.dumps(spec)) == spec
-    assert eval(repr(spec), {"PlanView": pv.PlanView, "PlanGrid": pv.PlanGrid, "Layer": pv.Layer, "np": np}) == spec
+    names = {"PlanView": pv.PlanView, "PlanGrid": pv.PlanGrid, "Layer": pv.Layer, "np": np}
+    assert eval(repr(spec), names) == spec
     s = sample(ego_heading=0.5, values=[1.0, 2.0, 3.0], map_polygons=[ROAD], history=HISTORY)
     np.testing.assert_array_equal(back(s), spec(s))
     # Without the new settings the dict is as before (no "ego_heading", no layer keys).
