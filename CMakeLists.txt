@@ -46,6 +46,16 @@ endfunction()
 
 if(PLANVIEW_BUILD_PYTHON)
   add_subdirectory(bindings)
+  # The digest of the sources this package is built from, installed beside the extension:
+  # tests/run.sh reuses an installed package whose digest is the tree's.
+  set(_pv_stamp "${PROJECT_BINARY_DIR}/source-stamp.txt")
+  add_custom_target(
+    planview_source_stamp ALL
+    COMMAND "${CMAKE_COMMAND}" "-DPV_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "-DPV_OUTPUT=${_pv_stamp}" -P
+            "${PROJECT_SOURCE_DIR}/cmake/planview_source_stamp.cmake"
+    BYPRODUCTS "${_pv_stamp}"
+    VERBATIM)
+  install(FILES "${_pv_stamp}" DESTINATION planview)
 endif()
 
 if(PLANVIEW_BUILD_TESTS)
