@@ -2,7 +2,7 @@
 # The C++ unit tests cross-compiled for AArch64 and run under qemu-user, so the NEON
 # kernel (include/planview/raster/kernels/neon.hpp) is built and checked bit for bit
 # against the scalar kernel on an x86-64 machine. Needs Debian's g++-aarch64-linux-gnu
-# and qemu-user (installed here when missing and root).
+# and qemu-user (tools/install-ci-deps.sh installs them). Writes only under build/arm64/.
 #   bash tools/cross-arm64.sh            # all C++ unit tests
 #   bash tools/cross-arm64.sh '[raster]' # a Catch2 test spec
 set -euo pipefail
@@ -12,13 +12,9 @@ jobs=${PLANVIEW_JOBS:-2}
 spec=${1:-}
 
 if ! command -v aarch64-linux-gnu-g++ >/dev/null || ! command -v qemu-aarch64 >/dev/null; then
-  if [ "$(id -u)" = 0 ]; then
-    apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq g++-aarch64-linux-gnu qemu-user >/dev/null
-  else
-    echo "cross-arm64: needs g++-aarch64-linux-gnu and qemu-user (apt-get install, as root)" >&2
-    exit 1
-  fi
+  echo "cross-arm64: needs g++-aarch64-linux-gnu and qemu-user (bash tools/install-ci-deps.sh," \
+    "or apt-get install g++-aarch64-linux-gnu qemu-user)" >&2
+  exit 1
 fi
 
 echo "== C++ tests for aarch64 (NEON) under qemu"

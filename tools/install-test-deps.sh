@@ -1,33 +1,64 @@
 #!/usr/bin/env bash
-# Installs what the test suite needs, only what is missing: Debian's catch2, libeigen3-dev
-# and libbenchmark-dev (C++ tests and benchmarks), and the Python test packages. torch is
-# pinned to the CPU build that is on this machine's disk; it must come first, so that no
-# later package pulls an unpinned (multi-GB CUDA) torch.
+# Installs what tests/run.sh needs and is missing, and nothing else:
+#   system: Debian packages (apt-get, as root): catch2 and libeigen3-dev for the C++ tests, and
+#     cmake and ninja-build when there is no cmake or ninja on PATH (pip's copies will do);
+#   python: pip: torch==2.13.0 first, unless a torch is installed (the CPU build on this
+#     machine's disk; first, so that no later package pulls an unpinned, multi-GB CUDA torch),
+#     then pytest, shapely, pillow, hypothesis, mpmath, pyarrow, imageio and pyquaternion.
+#   bash tools/install-test-deps.sh [system|python]     # both without an argument
+# The tools of the CI's other checks (sanitizers, cross build, fuzzing, linters, benchmarks,
+# docs) are installed by tools/install-ci-deps.sh.
 set -euo pipefail
+what=${1:-both}
 
-need_apt=()
-[ -f /usr/include/catch2/catch.hpp ] || need_apt+=(catch2)
-[ -f /usr/include/eigen3/Eigen/Core ] || need_apt+=(libeigen3-dev)
-[ -f /usr/include/benchmark/benchmark.h ] || need_apt+=(libbenchmark-dev)
-command -v ninja >/dev/null 2>&1 || need_apt+=(ninja-build)
-# clang with libFuzzer and its sanitizer runtimes, for tools/fuzz.sh
-command -v clang++-14 >/dev/null 2>&1 || need_apt+=(clang-14)
-[ -d /usr/lib/llvm-14/lib/clang/14.0.6/lib/linux ] || need_apt+=(libclang-rt-14-dev)
-# the C++ format check of .ci/run
-command -v clang-format-14 >/dev/null 2>&1 || need_apt+=(clang-format-14)
-# the AArch64 cross build of tools/cross-arm64.sh (NEON kernel under qemu-user)
-command -v aarch64-linux-gnu-g++ >/dev/null 2>&1 || need_apt+=(g++-aarch64-linux-gnu)
-command -v qemu-aarch64 >/dev/null 2>&1 || need_apt+=(qemu-user)
-if [ ${#need_apt[@]} -gt 0 ]; then
+install_system() {
+  local need=()
+  [ -f /usr/include/catch2/catch.hpp ] || need+=(catch2)
+  [ -f /usr/include/eigen3/Eigen/Core ] || need+=(libeigen3-dev)
+  command -v cmake >/dev/null 2>&1 || need+=(cmake)
+  command -v ninja >/dev/null 2>&1 || need+=(ninja-build)
+  [ ${#need[@]} -gt 0 ] || return 0
   if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
-    echo "install-test-deps: apt-get install ${need_apt[*]}"
+    echo "install-test-deps: apt-get install ${need[*]}"
     apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}" >/dev/null
   else
-    echo "install-test-deps: missing ${need_apt[*]}; install them (Debian: apt-get install ${need_apt[*]})" >&2
-    exit 1
+    echo "install-test-deps: missing ${need[*]}; install them (Debian: apt-get install ${need[*]})" >&2
+    return 1
   fi
-fi
+}
 
-python -c "import torch" 2>/dev/null || pip install -q torch==2.13.0
-pip install -q "pytest>=7" "shapely>=2" pillow hypothesis mpmath opencv-python-headless scikit-image matplotlib ruff mypy pyarrow
+install_python() {
+  if ! python -c "import torch" 2>/dev/null; then
+    echo "install-test-deps: pip install torch==2.13.0"
+    pip install -q torch==2.13.0
+  fi
+  # Each test package by its import name, and what pip installs it from.
+  local need
+  need=$(
+    python - <<'EOF'
+import importlib.util
+
+packages = {"pytest": "pytest>=7", "shapely": "shapely>=2", "PIL": "pillow", "hypothesis": "hypothesis",
+            "mpmath": "mpmath", "pyarrow": "pyarrow", "imageio": "imageio", "pyquaternion": "pyquaternion"}
+print(" ".join(spec for module, spec in packages.items() if importlib.util.find_spec(module) is None))
+EOF
+  )
+  [ -n "$need" ] || return 0
+  echo "install-test-deps: pip install $need"
+  # shellcheck disable=SC2086  # one word per requirement
+  pip install -q $need
+}
+
+case $what in
+  system) install_system ;;
+  python) install_python ;;
+  both)
+    install_system
+    install_python
+    ;;
+  *)
+    echo "usage: bash tools/install-test-deps.sh [system|python]" >&2
+    exit 2
+    ;;
+esac
