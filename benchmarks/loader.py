@@ -13,9 +13,8 @@ adds plan.amax() per batch). Rows run round-robin, --rounds times, so that load 
 hits all of them alike; the table gives the median frames per second and the range over the rounds.
 
 Rows:
-  baseline              collate_fn rendering each batch into private memory in the worker (what
-                        planview.torch.collate did before it rendered into shared memory: the
-                        DataLoader then copies the batch into fresh shared memory to send it)
+  baseline              a collate_fn rendering each batch into private memory in the worker, which
+                        the DataLoader then copies into fresh shared memory to send it
   collate(spec)         planview.torch.collate: renders into shared memory in a worker
   per-sample render     __getitem__ renders its sample with pv.render; torch's default collate
   samples only          __getitem__'s samples, torch's default collate, no pixels
